@@ -1,0 +1,2 @@
+// Placeholder: binding of lang::Program to runtime::Scene lands here.
+namespace strata::cli {}

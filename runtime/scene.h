@@ -1,0 +1,67 @@
+// What the runtime builds a model from: an ordered precedence list of
+// layered volumes (paper §2.1, §2.3) plus the material table.
+//
+// A layered volume is a field plus ranges of field values, each range holding
+// one substance. Interior layers stack inward from the zero set in listed
+// order (range [-t1, 0], [-t1-t2, -t1], ...), exterior layers outward
+// ([0, t1], [t1, t1+t2], ...); `fill` extends an interior layer to -inf.
+// A point gets the substance of the range holding it; outside every range,
+// or in a `nothing` range, the volume gives no material and precedence falls
+// through to the next volume.
+#pragma once
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/field.h"
+#include "runtime/material.h"
+
+namespace strata {
+
+// A material, air, or a procedural function from position to material.
+struct Substance {
+    MaterialId material = kNoMaterial;
+    std::function<MaterialId(const Vec3&)> procedural;  // set for procedural substances
+    std::string procedural_name;                        // for messages
+    bool is_procedural() const { return static_cast<bool>(procedural); }
+    MaterialId at(const Vec3& p) const { return procedural ? procedural(p) : material; }
+};
+
+struct LayerSpec {
+    Substance substance;
+    double thickness = 1.0;
+    bool fill = false;  // interior only: takes the rest of the inside
+};
+
+struct LayerRange {
+    double lo, hi;  // field values, lo < hi; may be +-inf
+    Substance substance;
+};
+
+struct LayeredVolume {
+    std::string name;  // for messages and --dump-field
+    FieldPtr field;
+    std::vector<LayerSpec> interior;  // from the surface inward
+    std::vector<LayerSpec> exterior;  // from the surface outward
+    std::optional<int> resolution;    // cells along the longest axis, if set
+
+    // The ranges of field values the layers cover, sorted by lo.
+    std::vector<LayerRange> ranges() const;
+    // Total thickness of the exterior stack (how far outside the field is needed).
+    double exterior_thickness() const;
+    // Substance at p, or nullptr when this volume gives no material there.
+    const Substance* substance_for_value(double value) const;
+};
+
+struct Scene {
+    std::vector<LayeredVolume> precedence;  // first volume that gives a material wins
+    MaterialTable materials;
+
+    // Material at a point, straight from the fields (no grid): the reference
+    // labelling that tests compare meshes against.
+    MaterialId label(const Vec3& p) const;
+};
+
+}  // namespace strata
