@@ -1,0 +1,30 @@
+// The binding layer: turns the evaluator's typed description (lang::Program)
+// into runtime objects (strata::Scene), runs the pipeline and writes outputs.
+// This is the only place that knows both the language and the geometry.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lang/description.h"
+#include "lang/diagnostics.h"
+
+namespace strata::cli {
+
+struct RunOptions {
+    std::vector<std::string> outputs;  // "-o FILE" or "-o NAME=FILE"
+    std::vector<std::string> surfaces_dirs;  // --surfaces DIR
+    std::vector<std::string> dump_fields;    // --dump-field NAME
+    int resolution = 0;   // 0: default
+    int threads = 0;      // 0: all cores
+    int verbosity = 1;    // 0 -q, 1 normal, 2 -v
+    std::size_t max_memory = std::size_t(8) << 30;
+    bool native = true;   // false: --no-native
+};
+
+// Evaluates operations and writes outputs. Errors go to diags (located where
+// possible). Returns a sysexits code (0 ok, 65 script/data error, 66 missing
+// input, 70 internal, 73 cannot create output, 74 I/O).
+int realize_and_run(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags);
+
+}  // namespace strata::cli
