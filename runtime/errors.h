@@ -12,7 +12,7 @@ enum class ErrorKind {
     MissingInput,   // file absent or unreadable -> EX_NOINPUT (66)
     CannotCreate,   // output cannot be created -> EX_CANTCREAT (73)
     Io,             // read/write failure -> EX_IOERR (74)
-    Resource,       // over --max-memory and similar -> EX_SOFTWARE? no: EX_DATAERR (65)
+    Resource,       // over --max-memory and similar -> EX_DATAERR (65)
     Internal,       // a bug -> EX_SOFTWARE (70)
 };
 
