@@ -1,0 +1,352 @@
+#include "runtime/mesh_sdf.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "runtime/errors.h"
+#include "runtime/fast_marching.h"
+#include "runtime/mesh_distance.h"
+#include "runtime/mesh_io.h"
+#include "runtime/point_triangle.h"
+#include "runtime/progress.h"
+#include "runtime/winding_number.h"
+
+namespace strata {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+bool repeated_index(const std::array<int, 3>& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }
+
+double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
+    Vec3 u = normalize(q - p), v = normalize(r - p);
+    return std::acos(std::clamp(dot(u, v), -1.0, 1.0));
+}
+
+// Index range [lo, hi] of lattice coordinates within [a, b] along one axis.
+bool lattice_range(double a, double b, double origin, double h, int n, int& lo, int& hi) {
+    lo = std::max(0, static_cast<int>(std::ceil((a - origin) / h)));
+    hi = std::min(n - 1, static_cast<int>(std::floor((b - origin) / h)));
+    return lo <= hi;
+}
+
+}  // namespace
+
+MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions& options)
+    : mesh_(std::move(mesh)), name_(std::move(name)), options_(options) {
+    validate_mesh(mesh_, name_);
+    MeshTopology topo = build_topology(mesh_);
+    defects_ = analyze_defects(mesh_, topo);
+    if (options_.check_self_intersections && defects_.closed_manifold())
+        defects_.self_intersecting_pairs = count_self_intersections(mesh_);
+
+    switch (options_.inside) {
+        case MeshFieldOptions::Inside::Automatic: winding_ = !defects_.closed_manifold(); break;
+        case MeshFieldOptions::Inside::PseudoNormals: winding_ = false; break;
+        case MeshFieldOptions::Inside::WindingNumbers: winding_ = true; break;
+    }
+    if (winding_ && options_.warn && options_.inside == MeshFieldOptions::Inside::Automatic)
+        warn(name_ + ": " + defects_.describe() + "; using generalized winding numbers for the inside test");
+    if (!winding_ && mesh_.signed_volume() < 0) {
+        // Pseudo-normal signs assume outward normals; winding numbers use |w| and do not care.
+        mesh_.flip_orientation();
+        topo = build_topology(mesh_);
+        if (options_.warn) warn(name_ + ": the surface is oriented inward (negative volume); flipping it");
+    }
+    bounds_ = mesh_.bounds();
+
+    const std::size_t nt = mesh_.triangles.size();
+    face_normal_.resize(nt);
+    vertex_normal_.assign(mesh_.vertices.size(), Vec3{0, 0, 0});
+    for (std::size_t t = 0; t < nt; ++t) {
+        const auto& tri = mesh_.triangles[t];
+        const Vec3 &a = mesh_.vertices[tri[0]], &b = mesh_.vertices[tri[1]], &c = mesh_.vertices[tri[2]];
+        face_normal_[t] = repeated_index(tri) ? Vec3{0, 0, 0} : normalize(cross(b - a, c - a));
+        if (repeated_index(tri)) continue;
+        vertex_normal_[tri[0]] += face_normal_[t] * corner_angle(a, b, c);
+        vertex_normal_[tri[1]] += face_normal_[t] * corner_angle(b, c, a);
+        vertex_normal_[tri[2]] += face_normal_[t] * corner_angle(c, a, b);
+    }
+    edge_normal_.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t)
+        for (int e = 0; e < 3; ++e) {
+            int nb = topo.neighbor[t][e];
+            edge_normal_[t][e] = nb >= 0 ? face_normal_[t] + face_normal_[nb] : face_normal_[t];
+        }
+    if (winding_) {
+        // Holes and non-manifold edges are where the band stops separating
+        // inside from outside, so far-away signs are re-checked near them.
+        std::vector<std::pair<int, int>> edges;
+        for (std::size_t t = 0; t < nt; ++t) {
+            const auto& tri = mesh_.triangles[t];
+            if (repeated_index(tri)) continue;
+            for (int e = 0; e < 3; ++e)
+                if (topo.neighbor[t][e] < 0)
+                    edges.push_back({std::min(tri[e], tri[(e + 1) % 3]), std::max(tri[e], tri[(e + 1) % 3])});
+        }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+        for (auto [a, b] : edges) {
+            defect_edges_.push_back(a);
+            defect_edges_.push_back(b);
+        }
+    }
+    distance_ = std::make_unique<MeshDistance>(mesh_);
+    if (winding_) winding();
+}
+
+MeshField::~MeshField() = default;
+
+Box MeshField::bounds() const { return bounds_; }
+
+const WindingNumber& MeshField::winding() const {
+    std::call_once(winding_once_, [&] { winding_number_ = std::make_unique<WindingNumber>(mesh_); });
+    return *winding_number_;
+}
+
+double MeshField::winding_number(const Vec3& p) const { return winding()(p); }
+
+double MeshField::pseudo_normal_sign(const Vec3& p, const Vec3& closest, int t, int feature) const {
+    const auto& tri = mesh_.triangles[t];
+    Vec3 n;
+    switch (static_cast<TriangleFeature>(feature)) {
+        case TriangleFeature::Face: n = face_normal_[t]; break;
+        case TriangleFeature::Vertex0: n = vertex_normal_[tri[0]]; break;
+        case TriangleFeature::Vertex1: n = vertex_normal_[tri[1]]; break;
+        case TriangleFeature::Vertex2: n = vertex_normal_[tri[2]]; break;
+        case TriangleFeature::Edge01: n = edge_normal_[t][0]; break;
+        case TriangleFeature::Edge12: n = edge_normal_[t][1]; break;
+        case TriangleFeature::Edge20: n = edge_normal_[t][2]; break;
+    }
+    return dot(p - closest, n) < 0 ? -1.0 : 1.0;
+}
+
+double MeshField::eval(const Vec3& p) const {
+    const MeshDistance::Closest c = distance_->closest(p);
+    if (c.distance == 0) return 0.0;
+    if (winding_) return std::fabs(winding()(p)) > 0.5 ? -c.distance : c.distance;
+    const auto& tri = mesh_.triangles[c.triangle];
+    ClosestOnTriangle f = closest_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
+    return pseudo_normal_sign(p, f.point, c.triangle, static_cast<int>(f.feature)) * c.distance;
+}
+
+void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) const {
+    const std::size_t n = grid.size();
+    out.assign(n, kInf);
+    if (n == 0) return;
+    const double h = grid.h;
+    const double width = std::max(options_.exact_band_cells, 1.0) * h;  // >= h keeps the band closed
+    const float fwidth = static_cast<float>(width);
+
+    // Bin triangles by slabs of k planes; each slab is one task, and within a
+    // slab triangles are visited in index order, so the result (the first
+    // triangle reaching the smallest distance) is independent of threads.
+    constexpr int kSlab = 4;
+    const int nslab = (grid.nz + kSlab - 1) / kSlab;
+    const int nt = static_cast<int>(mesh_.triangles.size());
+    std::vector<std::array<int, 6>> range(nt);  // i0 i1 j0 j1 k0 k1, i0 > i1 when outside the grid
+    std::vector<std::size_t> start(nslab + 1, 0);
+    for (int t = 0; t < nt; ++t) {
+        const auto& tri = mesh_.triangles[t];
+        Box b;
+        for (int v : tri) b.extend(mesh_.vertices[v]);
+        b = b.grown(width);
+        auto& r = range[t];
+        bool in = lattice_range(b.lo.x, b.hi.x, grid.origin.x, h, grid.nx, r[0], r[1]) &&
+                  lattice_range(b.lo.y, b.hi.y, grid.origin.y, h, grid.ny, r[2], r[3]) &&
+                  lattice_range(b.lo.z, b.hi.z, grid.origin.z, h, grid.nz, r[4], r[5]);
+        if (!in) {
+            r = {1, 0, 1, 0, 1, 0};
+            continue;
+        }
+        for (int s = r[4] / kSlab; s <= r[5] / kSlab; ++s) ++start[s + 1];
+    }
+    for (int s = 0; s < nslab; ++s) start[s + 1] += start[s];
+    std::vector<int> binned(start[nslab]);
+    {
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (int t = 0; t < nt; ++t) {
+            const auto& r = range[t];
+            if (r[4] > r[5]) continue;
+            for (int s = r[4] / kSlab; s <= r[5] / kSlab; ++s) binned[fill[s]++] = t;
+        }
+    }
+
+    {
+        Progress progress("distance to " + name_, static_cast<std::size_t>(nslab));
+        tbb::parallel_for(0, nslab, [&](int s) {
+            const double w2 = width * width;
+            for (std::size_t b = start[s]; b < start[s + 1]; ++b) {
+                const int t = binned[b];
+                const auto& tri = mesh_.triangles[t];
+                const Vec3 &A = mesh_.vertices[tri[0]], &B = mesh_.vertices[tri[1]], &C = mesh_.vertices[tri[2]];
+                const Vec3& fn = face_normal_[t];
+                const bool planar_reject = dot(fn, fn) > 0.5;
+                const auto& r = range[t];
+                const int k0 = std::max(r[4], s * kSlab), k1 = std::min(r[5], s * kSlab + kSlab - 1);
+                for (int k = k0; k <= k1; ++k)
+                    for (int j = r[2]; j <= r[3]; ++j) {
+                        const std::size_t row = grid.index(0, j, k);
+                        for (int i = r[0]; i <= r[1]; ++i) {
+                            const Vec3 p = grid.point(i, j, k);
+                            if (planar_reject && std::fabs(dot(p - A, fn)) > width) continue;
+                            const ClosestOnTriangle c = closest_on_triangle(p, A, B, C);
+                            const Vec3 d = p - c.point;
+                            const double dd = dot(d, d);
+                            if (dd > w2) continue;
+                            const float dist = static_cast<float>(std::sqrt(dd));
+                            float& slot = out[row + i];
+                            if (!(dist < std::fabs(slot))) continue;
+                            slot = winding_ ? dist
+                                            : static_cast<float>(pseudo_normal_sign(p, c.point, t, static_cast<int>(c.feature))) * dist;
+                        }
+                    }
+            }
+            progress.advance();
+        });
+    }
+
+    std::vector<std::uint8_t> known(n, 0);
+    std::vector<std::size_t> band_index;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (std::fabs(out[i]) <= fwidth) {
+            known[i] = 1;
+            band_index.push_back(i);
+        } else {
+            out[i] = kInf;
+        }
+    }
+    if (band_index.empty()) {
+        // The surface does not come near this grid: no band to march from.
+        Field::sample(grid, band, out);
+        return;
+    }
+    auto point_of = [&](std::size_t idx) {
+        const std::size_t layer = static_cast<std::size_t>(grid.nx) * grid.ny;
+        int k = static_cast<int>(idx / layer);
+        std::size_t rest = idx - static_cast<std::size_t>(k) * layer;
+        int j = static_cast<int>(rest / grid.nx);
+        int i = static_cast<int>(rest - static_cast<std::size_t>(j) * grid.nx);
+        return grid.point(i, j, k);
+    };
+    if (winding_) {
+        const WindingNumber& wn = winding();
+        tbb::parallel_for(std::size_t{0}, band_index.size(), [&](std::size_t b) {
+            const std::size_t idx = band_index[b];
+            if (std::fabs(wn(point_of(idx))) > 0.5) out[idx] = -out[idx];
+        });
+    }
+    const std::vector<std::uint8_t> band_mask = winding_ ? known : std::vector<std::uint8_t>{};
+
+    FastMarchingOptions fm;
+    if (std::isfinite(band) && band > 0) fm.limit = std::max(band, width + h);
+    fast_march(grid, out, known, fm);
+
+    if (!winding_) return;
+
+    // Fast marching gives each far vertex the sign of the band it came from.
+    // Across a hole the band has a gap, so signs are re-derived from the
+    // winding number: on a coarse lattice (stride s), copied into coarse
+    // cells that hold no band and agree at all corners, evaluated directly
+    // at the fine vertices of cells that disagree (a hole's virtual cap
+    // passes through) or lie near a hole or non-manifold edge.
+    const WindingNumber& wn = winding();
+    constexpr int s = 4;
+    auto cells = [](int m) { return std::max(1, (m - 1 + s - 1) / s); };
+    const int cx = cells(grid.nx), cy = cells(grid.ny), cz = cells(grid.nz);
+    auto coarse_index = [&](int a, int b, int c) {
+        return (static_cast<std::size_t>(c) * (cy + 1) + b) * (cx + 1) + a;
+    };
+    std::vector<std::int8_t> coarse_inside(static_cast<std::size_t>(cx + 1) * (cy + 1) * (cz + 1));
+    tbb::parallel_for(0, cz + 1, [&](int c) {
+        for (int b = 0; b <= cy; ++b)
+            for (int a = 0; a <= cx; ++a) {
+                int i = std::min(a * s, grid.nx - 1), j = std::min(b * s, grid.ny - 1), k = std::min(c * s, grid.nz - 1);
+                std::size_t f = grid.index(i, j, k);
+                bool inside = (band_mask[f] && out[f] != 0) ? out[f] < 0 : std::fabs(wn(grid.point(i, j, k))) > 0.5;
+                coarse_inside[coarse_index(a, b, c)] = inside ? 1 : 0;
+            }
+    });
+    const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
+    auto cell_index = [&](int a, int b, int c) { return (static_cast<std::size_t>(c) * cy + b) * cx + a; };
+    // 0: copy corner sign, 1: keep the marched sign, 2: evaluate directly.
+    std::vector<std::uint8_t> action(ncells, 0);
+    std::vector<std::int8_t> cell_sign(ncells, 0);
+    std::vector<std::uint8_t> near_defect(ncells, 0);
+    const double reach = width + s * h * std::sqrt(3.0);
+    for (std::size_t e = 0; e + 1 < defect_edges_.size(); e += 2) {
+        Box b;
+        b.extend(mesh_.vertices[defect_edges_[e]]);
+        b.extend(mesh_.vertices[defect_edges_[e + 1]]);
+        b = b.grown(reach);
+        auto crange = [&](double lo, double hi, double o, int m, int& c0, int& c1) {
+            c0 = std::max(0, static_cast<int>(std::floor((lo - o) / (s * h))));
+            c1 = std::min(m - 1, static_cast<int>(std::floor((hi - o) / (s * h))));
+            return c0 <= c1;
+        };
+        int a0, a1, b0, b1, c0, c1;
+        if (!crange(b.lo.x, b.hi.x, grid.origin.x, cx, a0, a1) || !crange(b.lo.y, b.hi.y, grid.origin.y, cy, b0, b1) ||
+            !crange(b.lo.z, b.hi.z, grid.origin.z, cz, c0, c1))
+            continue;
+        for (int c = c0; c <= c1; ++c)
+            for (int bb = b0; bb <= b1; ++bb)
+                for (int a = a0; a <= a1; ++a) near_defect[cell_index(a, bb, c)] = 1;
+    }
+    tbb::parallel_for(0, cz, [&](int c) {
+        for (int b = 0; b < cy; ++b)
+            for (int a = 0; a < cx; ++a) {
+                int sum = 0;
+                for (int corner = 0; corner < 8; ++corner)
+                    sum += coarse_inside[coarse_index(a + (corner & 1), b + ((corner >> 1) & 1), c + ((corner >> 2) & 1))];
+                bool agree = sum == 0 || sum == 8;
+                bool has_band = false;
+                for (int k = c * s; k <= std::min(c * s + s, grid.nz - 1) && !has_band; ++k)
+                    for (int j = b * s; j <= std::min(b * s + s, grid.ny - 1) && !has_band; ++j)
+                        for (int i = a * s; i <= std::min(a * s + s, grid.nx - 1); ++i)
+                            if (band_mask[grid.index(i, j, k)]) {
+                                has_band = true;
+                                break;
+                            }
+                const std::size_t ci = cell_index(a, b, c);
+                if (!has_band && agree) {
+                    action[ci] = 0;
+                    cell_sign[ci] = sum == 8 ? -1 : 1;
+                } else if (!has_band || near_defect[ci]) {
+                    action[ci] = 2;
+                } else {
+                    action[ci] = 1;
+                }
+            }
+    });
+    tbb::parallel_for(0, grid.nz, [&](int k) {
+        const int c = std::min(k / s, cz - 1);
+        for (int j = 0; j < grid.ny; ++j) {
+            const int b = std::min(j / s, cy - 1);
+            for (int i = 0; i < grid.nx; ++i) {
+                const std::size_t idx = grid.index(i, j, k);
+                if (band_mask[idx]) continue;
+                const std::size_t ci = cell_index(std::min(i / s, cx - 1), b, c);
+                float mag = std::fabs(out[idx]);
+                if (action[ci] == 0) {
+                    out[idx] = cell_sign[ci] < 0 ? -mag : mag;
+                } else if (action[ci] == 2) {
+                    out[idx] = std::fabs(wn(grid.point(i, j, k))) > 0.5 ? -mag : mag;
+                }
+            }
+        }
+    });
+}
+
+std::shared_ptr<const MeshField> make_mesh_field(TriangleMesh mesh, const std::string& name,
+                                                 const MeshFieldOptions& options) {
+    return std::make_shared<const MeshField>(std::move(mesh), name, options);
+}
+
+std::shared_ptr<const MeshField> make_mesh_field(const std::string& path, const MeshFieldOptions& options) {
+    return make_mesh_field(read_mesh(path), path, options);
+}
+
+}  // namespace strata

@@ -1,0 +1,84 @@
+// The signed distance field of a triangle mesh (paper §4.2, `surface_mesh`).
+//
+// sample(): every triangle is rasterised into the grid over its box grown by
+// the exact band (a few cells); grid vertices within the band get the exact
+// distance to the nearest triangle. Signs come from the angle-weighted
+// pseudo-normal of the closest feature (Baerentzen & Aanaes 2005) when the
+// mesh is a closed, consistently oriented 2-manifold without self-
+// intersections, and from the generalized winding number (|w| > 1/2 is
+// inside) otherwise. Fast marching then carries the distance out to the
+// rest of the grid (as far as `band`).
+//
+// eval(): the exact signed distance at one point (CGAL AABB tree + the same
+// sign test), for point queries and tests.
+#pragma once
+#include <array>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "runtime/field.h"
+#include "runtime/triangle_mesh.h"
+
+namespace strata {
+
+struct MeshFieldOptions {
+    // Exact distances within this many grid cells of the surface; beyond, fast marching.
+    double exact_band_cells = 3.0;
+    enum class Inside { Automatic, PseudoNormals, WindingNumbers };
+    Inside inside = Inside::Automatic;
+    // Look for intersecting triangle pairs (which break pseudo-normal signs).
+    bool check_self_intersections = true;
+    // Emit strata::warn() about defects and about the inside test chosen.
+    bool warn = true;
+};
+
+class MeshDistance;
+class WindingNumber;
+
+class MeshField final : public Field {
+public:
+    // `name` (usually the file name) prefixes warnings and errors.
+    // Throws RuntimeError(BadInput) for an empty mesh, non-finite coordinates
+    // or bad indices.
+    MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions& options = {});
+    ~MeshField() override;
+
+    double eval(const Vec3& p) const override;
+    Box bounds() const override;
+    void sample(const Grid& grid, double band, std::vector<float>& out) const override;
+
+    const TriangleMesh& mesh() const { return mesh_; }
+    const MeshDefects& defects() const { return defects_; }
+    bool uses_winding_numbers() const { return winding_; }
+    // Generalized winding number at p (built on first use if pseudo-normals are in charge).
+    double winding_number(const Vec3& p) const;
+
+private:
+    // Sign (+1 outside, -1 inside) of p whose closest point lies on `feature` of triangle t.
+    double pseudo_normal_sign(const Vec3& p, const Vec3& closest, int t, int feature) const;
+    const WindingNumber& winding() const;
+
+    TriangleMesh mesh_;
+    std::string name_;
+    MeshFieldOptions options_;
+    MeshDefects defects_;
+    bool winding_ = false;
+    Box bounds_;
+    std::vector<Vec3> face_normal_;                  // unit
+    std::vector<Vec3> vertex_normal_;                // angle-weighted pseudo-normals
+    std::vector<std::array<Vec3, 3>> edge_normal_;   // per triangle corner edge
+    std::vector<int> defect_edges_;                  // pairs of vertex indices: holes / non-manifold edges
+    std::vector<int> defect_triangles_;              // self-intersecting triangles
+    std::unique_ptr<MeshDistance> distance_;
+    mutable std::unique_ptr<WindingNumber> winding_number_;
+    mutable std::once_flag winding_once_;
+};
+
+// Reads the file (runtime/mesh_io.h) and builds its field; `name` in
+// messages is the path as given.
+std::shared_ptr<const MeshField> make_mesh_field(const std::string& path, const MeshFieldOptions& options = {});
+std::shared_ptr<const MeshField> make_mesh_field(TriangleMesh mesh, const std::string& name,
+                                                 const MeshFieldOptions& options = {});
+
+}  // namespace strata
