@@ -114,9 +114,9 @@ std::vector<BuiltinSpec> build_table() {
                          interior ? "a layer of material inside the surface, from the surface inward"
                                   : "a layer of material outside the surface, from the surface outward",
                          {req("material", Type::Substance, "what the layer is made of: a material, a procedure, or nothing"),
-                          def("thickness", Type::Thickness, "1.0",
+                          positive(def("thickness", Type::Thickness, "1.0",
                               interior ? "thickness in distance units, or fill for the rest of the interior"
-                                       : "thickness in distance units"),
+                                       : "thickness in distance units")),
                           opt("velocity", Type::Velocity,
                               "sugar: a velocity for this layer and the ones after it (desugared into nested volumes)")}));
     }
@@ -194,9 +194,9 @@ std::vector<BuiltinSpec> build_table() {
                       positive(def("min", F, "0.5", "velocity where the attribute is 0")),
                       positive(def("max", F, "2.0", "velocity where the attribute is 1"))}));
     t.push_back(field("2D_EXTRUDE", "a 2D sketch (image) extruded along an axis",
-                      {input_file("the image (PGM/PPM); pixels darker than threshold are inside"),
-                       def("axis", V, "{ 0 1 0 }", "extrusion direction; the image spans the other two axes"),
-                       positive(def("height", F, "1.0", "extrusion length, starting at the origin")),
+                      {input_file("the sketch (PGM/PPM); pixels darker than threshold are inside"),
+                       def("axis", V, "{ 0 1 0 }", "extrusion direction; the image lies across it, centred on it"),
+                       positive(def("height", F, "1.0", "extrusion length, from the origin along the axis")),
                        bounded(def("threshold", F, "0.5", "grey level (0..1) separating inside from outside"), 0, 1),
                        positive(def("size", F, "1.0", "width of the image's longer side in model units"))}));
     t.push_back(field("convex_hull", "signed distance to the convex hull of a mesh",

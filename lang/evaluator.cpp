@@ -139,41 +139,64 @@ private:
     std::vector<std::string> global_order_;
     std::map<std::string, CppSignature> cpp_;
     std::vector<const Statement*> operations_;
+    std::vector<std::pair<std::string, const Value*>> shadowed_;  // definitions replaced by a later script
     std::vector<std::pair<std::string, SourceRange>> stack_;  // globals being evaluated, with the reference that led there
     std::set<std::string> reported_undefined_;
     Program program_;
 };
 
 // ---------------------------------------------------------------------------
+// A name defined twice in one script is an error; a later script may redefine a
+// name of an earlier one (a session tweaking the base model, or checking many
+// independent scripts at once): the later definition wins, and the replaced one
+// is still evaluated so its own mistakes are reported.
 void Evaluator::collect() {
-    for (const Script* s : scripts_) {
-        for (const Statement& st : s->statements) {
+    std::map<std::string, int> defined_in;  // name -> script index of its current definition
+    auto previous = [&](const std::string& name, int script, SourceRange here) -> bool {
+        auto it = defined_in.find(name);
+        if (it == defined_in.end()) return true;
+        SourceRange prev = globals_.count(name) ? globals_.at(name).name_range : cpp_.at(name).ref.range;
+        if (it->second == script) {
+            auto& d = diags_.error(here, "redefinition of '" + name + "'");
+            d.notes.push_back({prev, "previous definition is here"});
+            return false;
+        }
+        // Replaced by a later script.
+        if (auto g = globals_.find(name); g != globals_.end()) {
+            shadowed_.push_back({name, g->second.value});
+            globals_.erase(g);
+            global_order_.erase(std::find(global_order_.begin(), global_order_.end(), name));
+        }
+        if (cpp_.erase(name)) {
+            auto& fs = program_.cpp_functions;
+            fs.erase(std::remove_if(fs.begin(), fs.end(), [&](const CppFunctionRef& f) { return f.name == name; }),
+                     fs.end());
+        }
+        return true;
+    };
+    for (std::size_t si = 0; si < scripts_.size(); ++si) {
+        const int script = static_cast<int>(si);
+        for (const Statement& st : scripts_[si]->statements) {
             if (st.kind == StatementKind::CppFunction && st.cpp) {
                 const CppFunction& f = *st.cpp;
                 if (find_builtin(f.name)) {
                     diags_.error(f.name_range, "C++ function '" + f.name + "' has the name of a built-in");
                     continue;
                 }
-                auto prev = cpp_.find(f.name);
-                auto prevg = globals_.find(f.name);
-                if (prev != cpp_.end() || prevg != globals_.end()) {
-                    auto& d = diags_.error(f.name_range, "redefinition of '" + f.name + "'");
-                    d.notes.push_back({prev != cpp_.end() ? prev->second.ref.range : prevg->second.name_range,
-                                       "previous definition is here"});
-                    continue;
-                }
                 CppSignature sig = analyze_cpp_function(f);
                 if (find_operation(f.name)) {
-                    if (sig.kind == CppKind::Tool)
-                        diags_.report(Severity::Note, f.name_range,
-                                      "the script's C++ function '" + f.name + "' replaces the built-in tool");
-                    else {
+                    if (sig.kind != CppKind::Tool) {
                         diags_.error(f.name_range, "C++ function '" + f.name +
                                                        "' has the name of a built-in tool but is not a tool "
                                                        "(a tool is 'void " + f.name + "(Model *model, ...)')");
                         continue;
                     }
                 }
+                if (!previous(f.name, script, f.name_range)) continue;
+                if (find_operation(f.name))
+                    diags_.report(Severity::Note, f.name_range,
+                                  "the script's C++ function '" + f.name + "' replaces the built-in tool");
+                defined_in[f.name] = script;
                 program_.cpp_functions.push_back(sig.ref);
                 cpp_.emplace(f.name, std::move(sig));
             } else if (st.kind == StatementKind::Assignment) {
@@ -182,14 +205,8 @@ void Evaluator::collect() {
                     diags_.error(st.name_range, "cannot assign to '" + st.name + "': it is the name of a built-in");
                     continue;
                 }
-                auto prev = globals_.find(st.name);
-                auto prevc = cpp_.find(st.name);
-                if (prev != globals_.end() || prevc != cpp_.end()) {
-                    auto& d = diags_.error(st.name_range, "redefinition of '" + st.name + "'");
-                    d.notes.push_back({prev != globals_.end() ? prev->second.name_range : prevc->second.ref.range,
-                                       "previous definition is here"});
-                    continue;
-                }
+                if (!previous(st.name, script, st.name_range)) continue;
+                defined_in[st.name] = script;
                 Global g;
                 g.name = st.name;
                 g.value = st.value.get();
@@ -878,6 +895,7 @@ Program Evaluator::run() {
             program_.globals.emplace_back(name, v);
         }
     }
+    for (auto& [name, value] : shadowed_) evaluate(*value, name);  // for its diagnostics only
     for (const Statement* s : operations_) operation(*s);
     check_lookups();
 
