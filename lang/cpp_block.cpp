@@ -45,7 +45,8 @@ std::size_t skip_literal(const std::string& t, std::size_t i) {
         // Raw string R"delim( ... )delim"
         std::size_t open = t.find('(', i + 1);
         if (open == std::string::npos || open - i - 1 > 16) return t.size();
-        std::string close = ")" + t.substr(i + 1, open - i - 1) + "\"";
+        std::string close(1, ')');
+        close.append(t, i + 1, open - i - 1).push_back('"');
         std::size_t e = t.find(close, open + 1);
         return e == std::string::npos ? t.size() : e + close.size();
     }
