@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "runtime/fast_marching.h"
@@ -61,8 +62,13 @@ void run(int n) {
 
 }  // namespace
 
-int main() {
-    run(128);
-    run(256);
+// Usage: bench_fast_marching [N ...] (default: 128 256).
+int main(int argc, char** argv) {
+    if (argc > 1) {
+        for (int a = 1; a < argc; ++a) run(std::atoi(argv[a]));
+    } else {
+        run(128);
+        run(256);
+    }
     return 0;
 }

@@ -70,16 +70,20 @@ public:
         // Rounding could in principle produce a value just below the last one
         // popped; it is then taken next (the march stays deterministic).
         if (e < last_) e = last_;
-        buckets_[bucket(e)].push_back(e);
+        add(e);
         ++size_;
     }
     std::uint64_t pop() {
         if (buckets_[0].empty()) {
-            int b = 1;
-            while (buckets_[b].empty()) ++b;
+            // The lowest non-empty bucket holds the minimum; re-bucket it
+            // relative to that minimum.
+            int b = 1 + std::countr_zero(occupied_);
             std::vector<std::uint64_t>& from = buckets_[b];
-            last_ = *std::min_element(from.begin(), from.end());
-            for (std::uint64_t e : from) buckets_[bucket(e)].push_back(e);
+            occupied_ &= ~(std::uint64_t(1) << (b - 1));
+            std::uint64_t m = from[0];
+            for (std::uint64_t e : from) m = std::min(m, e);
+            last_ = m;
+            for (std::uint64_t e : from) add(e);
             from.clear();
         }
         std::uint64_t e = buckets_[0].back();
@@ -89,86 +93,129 @@ public:
     }
 
 private:
-    int bucket(std::uint64_t e) const { return e == last_ ? 0 : 64 - std::countl_zero(e ^ last_); }
+    void add(std::uint64_t e) {
+        int b = e == last_ ? 0 : 64 - std::countl_zero(e ^ last_);
+        buckets_[b].push_back(e);
+        if (b > 0) occupied_ |= std::uint64_t(1) << (b - 1);
+    }
     std::vector<std::uint64_t> buckets_[65];
+    std::uint64_t occupied_ = 0;  // bit b-1 set: bucket b (b >= 1) is not empty
     std::uint64_t last_ = 0;
     std::size_t size_ = 0;
 };
 
-// Per-vertex state lives in two places chosen for cache behaviour: a bit
-// per vertex for "known" (2 MB at 256^3, so the checks stay in cache) and the
-// value itself, NaN while a vertex is far (not yet reached). A vertex that is
-// neither known nor NaN is on the front.
+// The march runs on its own copy of the values in a bricked layout: 4x4x4
+// blocks of vertices stored contiguously (a 4x4 slab of floats is one 64-byte
+// cache line), so a vertex's six neighbours and their neighbours mostly share
+// its cache lines instead of lying a whole z-plane apart. The "known" state
+// is a bit per vertex (2 MB at 256^3, so the checks stay in cache); a vertex
+// not known has a NaN value until the front reaches it (far), and a finite or
+// infinite value with its sign fixed once it is on the front (trial).
 class Marcher {
 public:
-    Marcher(const Grid& g, std::vector<float>& values, const std::vector<std::uint8_t>& known,
+    static constexpr int kB = 4;  // brick edge
+
+    Marcher(const Grid& g, const std::vector<float>& values, const std::vector<std::uint8_t>& known,
             const FastMarchingOptions& opt)
-        : g_(g), v_(values), bits_((g.size() + 63) / 64, 0), opt_(opt) {
-        stride_[0] = 1;
-        stride_[1] = static_cast<std::ptrdiff_t>(g.nx);
-        stride_[2] = static_cast<std::ptrdiff_t>(g.nx) * g.ny;
+        : g_(g), opt_(opt) {
         dims_[0] = g.nx;
         dims_[1] = g.ny;
         dims_[2] = g.nz;
-        const float nan = std::numeric_limits<float>::quiet_NaN();
-        for (std::size_t i = 0; i < g.size(); ++i) {
-            if (known[i] && !std::isnan(v_[i]))
-                set_known(i);
-            else
-                v_[i] = nan;
-        }
+        for (int d = 0; d < 3; ++d) bricks_[d] = (dims_[d] + kB - 1) / kB;
+        in_[0] = 1;
+        in_[1] = kB;
+        in_[2] = kB * kB;
+        across_[0] = kB * kB * kB;
+        across_[1] = across_[0] * static_cast<std::size_t>(bricks_[0]);
+        across_[2] = across_[1] * static_cast<std::size_t>(bricks_[1]);
+        const std::size_t padded = across_[2] * static_cast<std::size_t>(bricks_[2]);
+        if (padded > std::numeric_limits<std::uint32_t>::max())
+            throw RuntimeError(ErrorKind::Resource, "fast marching: a grid of " + std::to_string(g.size()) +
+                                                        " vertices is too large (at most about 2^32); lower --resolution");
+        v_.assign(padded, std::numeric_limits<float>::quiet_NaN());
+        bits_.assign((padded + 63) / 64, 0);
+        if (opt.speed) speed_.assign(padded, 1.0f);
+        for (int k = 0; k < g.nz; ++k)
+            for (int j = 0; j < g.ny; ++j)
+                for (int i = 0; i < g.nx; ++i) {
+                    std::size_t lin = g.index(i, j, k), b = brick_index(i, j, k);
+                    if (known[lin] && !std::isnan(values[lin])) {
+                        v_[b] = values[lin];
+                        set_known(b);
+                    }
+                    if (opt.speed) speed_[b] = (*opt.speed)[lin];
+                }
     }
 
     void run() {
-        const std::size_t n = g_.size();
-        // Seed the front with the unknown neighbours of the band, in index order.
-        int c[3] = {0, 0, 0};
-        for (std::size_t i = 0; i < n; ++i) {
-            if (is_known(i)) visit_neighbours(i, c);
-            if (++c[0] == dims_[0]) {
-                c[0] = 0;
-                if (++c[1] == dims_[1]) {
-                    c[1] = 0;
-                    ++c[2];
+        // Seed the front with the unknown neighbours of the band, in lattice order.
+        for (int k = 0; k < g_.nz; ++k)
+            for (int j = 0; j < g_.ny; ++j)
+                for (int i = 0; i < g_.nx; ++i) {
+                    std::size_t b = brick_index(i, j, k);
+                    if (!is_known(b)) continue;
+                    const int c[3] = {i, j, k};
+                    visit_neighbours(b, c);
                 }
-            }
-        }
         const double limit = opt_.limit;
+        int c[3];
         while (!heap_.empty()) {
             const std::uint64_t e = heap_.pop();
-            std::size_t i = index_of(e);
+            std::size_t b = index_of(e);
             // Every push lowers the vertex's value, so the first entry popped
             // for a vertex is its current value; later ones are stale.
-            if (is_known(i)) continue;
+            if (is_known(b)) continue;
             if (key_of(e) > limit) break;
-            set_known(i);
-            coords(i, c);
-            visit_neighbours(i, c);
+            set_known(b);
+            coords(b, c);
+            visit_neighbours(b, c);
         }
     }
 
-    bool is_known(std::size_t i) const { return (bits_[i >> 6] >> (i & 63)) & 1u; }
-
-private:
-    void set_known(std::size_t i) { bits_[i >> 6] |= std::uint64_t(1) << (i & 63); }
-
-    void coords(std::size_t i, int c[3]) const {
-        std::size_t layer = static_cast<std::size_t>(g_.nx) * g_.ny;
-        c[2] = static_cast<int>(i / layer);
-        std::size_t r = i - static_cast<std::size_t>(c[2]) * layer;
-        c[1] = static_cast<int>(r / g_.nx);
-        c[0] = static_cast<int>(r - static_cast<std::size_t>(c[1]) * g_.nx);
+    // Writes the result back in lattice order with each vertex's state.
+    void export_to(std::vector<float>& values, std::vector<std::uint8_t>& state) const {
+        for (int k = 0; k < g_.nz; ++k)
+            for (int j = 0; j < g_.ny; ++j)
+                for (int i = 0; i < g_.nx; ++i) {
+                    std::size_t lin = g_.index(i, j, k), b = brick_index(i, j, k);
+                    float v = v_[b];
+                    state[lin] = is_known(b) ? kKnown : (std::isnan(v) ? kFar : kTrial);
+                    if (state[lin] != kFar) values[lin] = v;
+                }
     }
 
-    // Propagate from the newly known vertex i (at lattice coordinates c) to
+private:
+    std::size_t brick_index(int i, int j, int k) const {
+        std::size_t brick = (static_cast<std::size_t>(k / kB) * bricks_[1] + j / kB) * bricks_[0] + i / kB;
+        return brick * across_[0] + static_cast<std::size_t>((k % kB) * kB * kB + (j % kB) * kB + i % kB);
+    }
+    void coords(std::size_t b, int c[3]) const {
+        std::size_t brick = b / across_[0];
+        int local = static_cast<int>(b % across_[0]);
+        std::size_t row = brick / bricks_[0];
+        c[0] = static_cast<int>(brick % bricks_[0]) * kB + local % kB;
+        c[1] = static_cast<int>(row % bricks_[1]) * kB + (local / kB) % kB;
+        c[2] = static_cast<int>(row / bricks_[1]) * kB + local / (kB * kB);
+    }
+    // The vertex one step along axis d (dir = +-1) from b, whose coordinate
+    // along d is cd; the caller has checked the step stays in the lattice.
+    std::size_t step(std::size_t b, int cd, int d, int dir) const {
+        int l = cd % kB;
+        if (dir > 0) return l < kB - 1 ? b + in_[d] : b - (kB - 1) * in_[d] + across_[d];
+        return l > 0 ? b - in_[d] : b + (kB - 1) * in_[d] - across_[d];
+    }
+    bool is_known(std::size_t i) const { return (bits_[i >> 6] >> (i & 63)) & 1u; }
+    void set_known(std::size_t i) { bits_[i >> 6] |= std::uint64_t(1) << (i & 63); }
+
+    // Propagate from the newly known vertex b (at lattice coordinates c) to
     // its neighbours that are not known yet.
-    void visit_neighbours(std::size_t i, const int c[3]) {
-        const bool negative = std::signbit(v_[i]);
+    void visit_neighbours(std::size_t b, const int c[3]) {
+        const bool negative = std::signbit(v_[b]);
         for (int d = 0; d < 3; ++d) {
             for (int dir = -1; dir <= 1; dir += 2) {
                 int cn = c[d] + dir;
                 if (cn < 0 || cn >= dims_[d]) continue;
-                std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + dir * stride_[d]);
+                std::size_t j = step(b, c[d], d, dir);
                 if (is_known(j)) continue;
                 if (std::isnan(v_[j])) {
                     // First contact fixes the sign.
@@ -192,7 +239,7 @@ private:
             for (int dir = -1; dir <= 1; dir += 2) {
                 int cn = c[d] + dir;
                 if (cn < 0 || cn >= dims_[d]) continue;
-                std::size_t n1 = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(j) + dir * stride_[d]);
+                std::size_t n1 = step(j, c[d], d, dir);
                 if (!is_known(n1)) continue;
                 float vn = v_[n1];
                 if (vn != 0.0f && std::signbit(vn) != negative) continue;
@@ -202,7 +249,7 @@ private:
                 best_has2 = false;
                 int cn2 = cn + dir;
                 if (cn2 >= 0 && cn2 < dims_[d]) {
-                    std::size_t n2 = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(n1) + dir * stride_[d]);
+                    std::size_t n2 = step(n1, cn, d, dir);
                     if (is_known(n2)) {
                         float vn2 = v_[n2];
                         if (vn2 == 0.0f || std::signbit(vn2) == negative) {
@@ -223,7 +270,7 @@ private:
             }
         }
         if (count == 0) return;
-        double speed = opt_.speed ? static_cast<double>((*opt_.speed)[j]) : 1.0;
+        double speed = opt_.speed ? static_cast<double>(speed_[j]) : 1.0;
         if (!(speed > 0)) speed = 1e-12;  // guarded by callers; never divide by zero
         const double r = g_.h / speed;
 
@@ -258,14 +305,14 @@ private:
             double qa = 0, qb = 0, qc = -r * r, amax = 0;
             for (int k = 0; k < used; ++k) {
                 int d = order[k];
-                double coef = 1.0, b = a[d];
+                double coef = 1.0, bb = a[d];
                 if (has2[d]) {
                     coef = 2.25;
-                    b = (4.0 * a[d] - a2[d]) / 3.0;
+                    bb = (4.0 * a[d] - a2[d]) / 3.0;
                 }
                 qa += coef;
-                qb += -2.0 * coef * b;
-                qc += coef * b * b;
+                qb += -2.0 * coef * bb;
+                qc += coef * bb * bb;
                 amax = std::max(amax, a[d]);
             }
             double disc = qb * qb - 4.0 * qa * qc;
@@ -283,11 +330,11 @@ private:
     }
 
     const Grid& g_;
-    std::vector<float>& v_;
-    std::vector<std::uint64_t> bits_;
     const FastMarchingOptions& opt_;
-    std::ptrdiff_t stride_[3];
-    int dims_[3];
+    int dims_[3], bricks_[3];
+    std::size_t in_[3], across_[3];
+    std::vector<float> v_, speed_;
+    std::vector<std::uint64_t> bits_;
     RadixHeap heap_;
 };
 
@@ -346,24 +393,14 @@ void fast_march(const Grid& grid, std::vector<float>& values, std::vector<std::u
     if (options.speed && options.speed->size() != n)
         throw RuntimeError(ErrorKind::Internal, "fast_march: speed array does not match the grid size");
     if (n == 0) return;
-    if (n > std::numeric_limits<std::uint32_t>::max())
-        throw RuntimeError(ErrorKind::Resource, "fast marching: a grid of " + std::to_string(n) +
-                                                    " vertices is too large (at most 2^32); lower --resolution");
 
-    // After the march: known, on the front (a finite or infinite value, its
-    // sign fixed) or never reached (NaN).
-    std::vector<std::uint8_t> state(n);
-    auto classify = [&](const auto& m) {
-        for (std::size_t i = 0; i < n; ++i)
-            state[i] = m.is_known(i) ? kKnown : (std::isnan(values[i]) ? kFar : kTrial);
-    };
     // Sign hints for regions the march cannot reach (no known vertex there).
-    std::vector<std::uint8_t> hint(n);
+    std::vector<std::uint8_t> hint(n), state(n);
     for (std::size_t i = 0; i < n; ++i) hint[i] = std::signbit(values[i]) ? 1 : 0;
     {
         Marcher m(grid, values, known, options);
         m.run();
-        classify(m);
+        m.export_to(values, state);
     }
     bool clamped = false;
     for (std::size_t i = 0; i < n && !clamped; ++i) clamped = state[i] != kKnown;

@@ -42,19 +42,24 @@ TEST(FastMarching, SphereDistanceWithinFirstOrderError) {
     std::vector<std::uint8_t> known;
     sphere_band(g, {0.03, -0.02, 0.01}, r, 1.01 * g.h, v, known);
     fast_march(g, v, known);
-    double max_err = 0;
+    double max_err = 0, max_err_outside = 0;
     for (int k = 0; k < g.nz; ++k)
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
                 double exact = length(g.point(i, j, k) - Vec3{0.03, -0.02, 0.01}) - r;
                 float got = v[g.index(i, j, k)];
                 max_err = std::max(max_err, std::fabs(got - exact));
+                if (exact > 0) max_err_outside = std::max(max_err_outside, std::fabs(got - exact));
                 // Sign propagates from the band.
                 if (std::fabs(exact) > g.h) {
                     ASSERT_EQ(got < 0, exact < 0) << i << " " << j << " " << k;
                 }
             }
+    // First order bounds the error by about h (largest near the centre, where
+    // the distance has a kink); outside, where the front diverges and second
+    // order applies, it is far smaller.
     EXPECT_LE(max_err, g.h) << "h = " << g.h;
+    EXPECT_LE(max_err_outside, 0.1 * g.h) << "h = " << g.h;
     for (auto kn : known) ASSERT_EQ(kn, 1);
 }
 
