@@ -1,0 +1,503 @@
+// Lattice mesher, paper §4.3 (see lattice_mesher.h). Instead of the paper's
+// recursive per-edge splits, the cut at each level is a conforming plane
+// cut of the linear interpolant (tet_cutting.h), applied to all tets one
+// level at a time: volumes in precedence order, each volume's levels in
+// increasing order. Vertices carry the samples of every volume (interpolated
+// along edges for new vertices, which is exact for the piecewise-linear
+// interpolant inside each lattice tet), so later levels see the same linear
+// functions. Levels where the material does not change are not cut; a
+// vertex strictly inside a region claimed by a higher-priority volume is
+// classed "on the level" for lower volumes, so their cuts stop at the
+// claimed region (the classification is per vertex, hence still conforming).
+//
+// Storage is a list of chunks (slabs of lattice cells) processed in
+// parallel; crossing vertices are numbered by their sorted edge keys, so the
+// output is the same for any thread count.
+#include "runtime/lattice_mesher.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <memory>
+
+#include "runtime/errors.h"
+#include "runtime/progress.h"
+#include "runtime/tet_cutting.h"
+
+namespace strata {
+namespace {
+
+using detail::TetChunk;
+
+// Five-tet decompositions of the unit cube for even and odd cells, corners
+// numbered dx + 2 dy + 4 dz, each tet positively oriented.
+struct CubeSplit {
+    int tet[2][5][4];
+    CubeSplit() {
+        const int central[2][4] = {{0, 3, 5, 6}, {1, 2, 4, 7}};
+        for (int p = 0; p < 2; ++p) {
+            int n = 0;
+            auto add = [&](int a, int b, int c, int d) {
+                auto off = [](int c) { return std::array<int, 3>{c & 1, (c >> 1) & 1, (c >> 2) & 1}; };
+                auto A = off(a), B = off(b), C = off(c), D = off(d);
+                int u[3], v[3], w[3];
+                for (int i = 0; i < 3; ++i) u[i] = B[i] - A[i], v[i] = C[i] - A[i], w[i] = D[i] - A[i];
+                int det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+                          u[2] * (v[0] * w[1] - v[1] * w[0]);
+                if (det < 0) std::swap(c, d);
+                tet[p][n][0] = a, tet[p][n][1] = b, tet[p][n][2] = c, tet[p][n][3] = d;
+                ++n;
+            };
+            const int* s = central[p];
+            add(s[0], s[1], s[2], s[3]);
+            for (int c = 0; c < 8; ++c) {
+                if (std::find(s, s + 4, c) != s + 4) continue;
+                int nb[3], k = 0;
+                for (int bit = 0; bit < 3; ++bit) nb[k++] = c ^ (1 << bit);  // the three cube neighbours
+                add(c, nb[0], nb[1], nb[2]);
+            }
+        }
+    }
+};
+const CubeSplit kCube;
+
+constexpr int32_t kNonF = INT32_MIN;       // vertex not touching the procedural region
+constexpr int32_t kCrossF = INT32_MIN + 1;  // vertex on a procedural material boundary
+
+struct VolumeInfo {
+    const SampledVolume* sv = nullptr;
+    int range_offset = 0;                           // global range ids
+    std::vector<double> levels;                     // levels where the result changes, sorted
+    std::vector<std::pair<double, double>> claims;  // value intervals giving a material, merged
+};
+
+bool gives_material(const Substance& s) { return s.is_procedural() || s.material != kNoMaterial; }
+
+class Mesher {
+public:
+    Mesher(const SampledScene& sc, const MaterialTable& mt, const LatticeOptions& opt)
+        : sc_(sc), mt_(mt), opt_(opt), g_(sc.grid) {}
+
+    TetModel run(LatticeStats* stats);
+
+private:
+    // --- vertex data ------------------------------------------------------
+    double value(int32_t v, int w) const {
+        return v < G_ ? static_cast<double>(vols_[w].sv->values[static_cast<std::size_t>(v)])
+                      : nval_[static_cast<std::size_t>(v - G_) * nvol_ + w];
+    }
+    Vec3 position(int32_t v) const {
+        if (v >= G_) return npos_[static_cast<std::size_t>(v - G_)];
+        std::size_t idx = static_cast<std::size_t>(v);
+        int i = static_cast<int>(idx % g_.nx);
+        idx /= g_.nx;
+        int j = static_cast<int>(idx % g_.ny);
+        int k = static_cast<int>(idx / g_.ny);
+        return g_.point(i, j, k);
+    }
+    int32_t num_vertices() const { return G_ + static_cast<int32_t>(npos_.size()); }
+
+    // --- ranges -----------------------------------------------------------
+    int range_of(int w, double x) const {
+        const auto& rs = vols_[w].sv->ranges;
+        for (std::size_t r = 0; r < rs.size(); ++r)
+            if (x >= rs[r].lo && x <= rs[r].hi) return static_cast<int>(r);
+        return -1;
+    }
+    // -1: no material; >= 0 material id; procedural ranges get unique keys.
+    long substance_key(int w, int r) const {
+        if (r < 0) return -1;
+        const Substance& s = vols_[w].sv->ranges[r].substance;
+        if (!gives_material(s)) return -1;
+        if (s.is_procedural()) return (1L << 40) + vols_[w].range_offset + r;
+        return s.material;
+    }
+    // The range of volume w holding tet t: read at its vertex farthest from
+    // every level (the tet lies between two consecutive levels), or at the
+    // centroid if every vertex is on a level.
+    int tet_range(int w, const Tet& t) const {
+        const auto& L = vols_[w].levels;
+        double best = -1, x = value(t[0], w);
+        for (int i = 0; i < 4; ++i) {
+            double xi = value(t[i], w), margin = INFINITY;
+            for (double l : L) margin = std::min(margin, std::abs(xi - l));
+            if (margin > best) best = margin, x = xi;
+        }
+        // All four on levels (a tet spanning a thin layer): the centroid is
+        // strictly between them.
+        if (best <= eps_) x = 0.25 * (value(t[0], w) + value(t[1], w) + value(t[2], w) + value(t[3], w));
+        return range_of(w, x);
+    }
+
+    void setup_volumes();
+    void generate_lattice_tets();
+    void cut_level(int w, double level);
+    void assign_tags();
+    void procedural_group(int tag);
+    TetModel assemble();
+
+    // Adds the crossing vertices of `keys`, positions/values by `make`.
+    template <class Make>
+    void add_vertices(const std::vector<uint64_t>& keys, Make&& make);
+
+    const SampledScene& sc_;
+    const MaterialTable& mt_;
+    LatticeOptions opt_;
+    Grid g_;
+    int32_t G_ = 0;
+    int nvol_ = 0;
+    double eps_ = 0;
+    std::vector<VolumeInfo> vols_;
+    std::vector<const LayerRange*> range_by_tag_;
+    std::vector<Vec3> npos_;
+    std::vector<double> nval_;
+    std::vector<TetChunk> chunks_;
+    std::vector<int8_t> cls_;
+    std::unique_ptr<Progress> progress_;
+    LatticeStats st_;
+};
+
+void Mesher::setup_volumes() {
+    nvol_ = static_cast<int>(sc_.volumes.size());
+    vols_.resize(nvol_);
+    int offset = 0;
+    for (int w = 0; w < nvol_; ++w) {
+        VolumeInfo& vi = vols_[w];
+        vi.sv = &sc_.volumes[w];
+        if (vi.sv->values.size() != g_.size())
+            throw RuntimeError(ErrorKind::BadInput, "volume '" + vi.sv->name + "' has " +
+                                                        std::to_string(vi.sv->values.size()) + " samples, the lattice has " +
+                                                        std::to_string(g_.size()) + " vertices");
+        vi.range_offset = offset;
+        const auto& rs = vi.sv->ranges;
+        for (const auto& r : rs) range_by_tag_.push_back(&r);
+        offset += static_cast<int>(rs.size());
+        std::vector<double> cand;
+        for (const auto& r : rs) {
+            if (std::isfinite(r.lo)) cand.push_back(r.lo);
+            if (std::isfinite(r.hi)) cand.push_back(r.hi);
+        }
+        std::sort(cand.begin(), cand.end());
+        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        for (double L : cand) {
+            int below = -1, above = -1;
+            for (std::size_t r = 0; r < rs.size(); ++r) {
+                if (below < 0 && rs[r].lo < L && L <= rs[r].hi) below = static_cast<int>(r);
+                if (above < 0 && rs[r].lo <= L && L < rs[r].hi) above = static_cast<int>(r);
+            }
+            if (substance_key(w, below) != substance_key(w, above)) vi.levels.push_back(L);
+        }
+        for (std::size_t r = 0; r < rs.size(); ++r) {
+            if (substance_key(w, static_cast<int>(r)) < 0) continue;
+            if (!vi.claims.empty() && vi.claims.back().second >= rs[r].lo)
+                vi.claims.back().second = std::max(vi.claims.back().second, rs[r].hi);
+            else
+                vi.claims.emplace_back(rs[r].lo, rs[r].hi);
+        }
+    }
+}
+
+void Mesher::generate_lattice_tets() {
+    const int cx = g_.nx - 1, cy = g_.ny - 1, cz = g_.nz - 1;
+    const int rows = std::max(1, 4096 / std::max(cx, 1));
+    const int jblocks = (cy + rows - 1) / rows;
+    chunks_.assign(static_cast<std::size_t>(cz) * jblocks, TetChunk{});
+    tbb::parallel_for(0, static_cast<int>(chunks_.size()), [&](int c) {
+        int k = c / jblocks, j0 = (c % jblocks) * rows, j1 = std::min(cy, j0 + rows);
+        TetChunk& ch = chunks_[c];
+        for (int j = j0; j < j1; ++j)
+            for (int i = 0; i < cx; ++i) {
+                int32_t corner[8];
+                for (int q = 0; q < 8; ++q)
+                    corner[q] = static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)));
+                bool air = true;
+                for (int w = 0; w < nvol_ && air; ++w) {
+                    double mn = INFINITY, mx = -INFINITY;
+                    for (int q = 0; q < 8; ++q) {
+                        double x = value(corner[q], w);
+                        mn = std::min(mn, x), mx = std::max(mx, x);
+                    }
+                    for (double L : vols_[w].levels)
+                        if (L >= mn - eps_ && L <= mx + eps_) air = false;
+                    if (air && substance_key(w, range_of(w, mn)) >= 0) air = false;
+                }
+                if (air) continue;
+                int p = (i + j + k) & 1;
+                for (const auto& tt : kCube.tet[p]) {
+                    ch.tets.push_back(Tet{corner[tt[0]], corner[tt[1]], corner[tt[2]], corner[tt[3]]});
+                    ch.tag.push_back(-1);
+                }
+            }
+        if (progress_) progress_->advance();
+    });
+    for (const auto& ch : chunks_) st_.lattice_tets += ch.tets.size();
+}
+
+template <class Make>
+void Mesher::add_vertices(const std::vector<uint64_t>& keys, Make&& make) {
+    std::size_t first = npos_.size();
+    if (static_cast<std::size_t>(G_) + first + keys.size() >= static_cast<std::size_t>(INT32_MAX))
+        throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
+    npos_.resize(first + keys.size());
+    nval_.resize((first + keys.size()) * nvol_);
+    tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t r) {
+        make(keys[r], npos_[first + r], &nval_[(first + r) * nvol_]);
+    });
+    st_.crossing_vertices += keys.size();
+}
+
+void Mesher::cut_level(int w, double level) {
+    int32_t nv = num_vertices();
+    cls_.resize(nv);
+    tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
+        int8_t c;
+        double x = value(v, w);
+        c = x < level - eps_ ? -1 : (x > level + eps_ ? 1 : 0);
+        if (c != 0 && opt_.skip_claimed)
+            for (int u = 0; u < w && c != 0; ++u) {
+                double y = value(v, u);
+                for (const auto& iv : vols_[u].claims)
+                    if (y > iv.first + eps_ && y < iv.second - eps_) c = 0;
+            }
+        cls_[v] = c;
+    });
+    std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
+    int32_t first = nv;
+    add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
+        int32_t a = detail::key_lo(key), b = detail::key_hi(key);
+        double va = value(a, w), vb = value(b, w);
+        double t = std::clamp((level - va) / (vb - va), 0.0, 1.0);
+        Vec3 pa = position(a), pb = position(b);
+        p = pa + (pb - pa) * t;
+        for (int u = 0; u < nvol_; ++u) {
+            double xa = value(a, u), xb = value(b, u);
+            vals[u] = xa + (xb - xa) * t;
+        }
+        vals[w] = level;
+    });
+    detail::cut_chunks(chunks_, cls_.data(), keys, first, progress_.get());
+    ++st_.levels_cut;
+}
+
+void Mesher::assign_tags() {
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        TetChunk& ch = chunks_[c];
+        for (std::size_t i = 0; i < ch.tets.size(); ++i) {
+            int32_t tag = -1;
+            for (int w = 0; w < nvol_; ++w) {
+                int r = tet_range(w, ch.tets[i]);
+                if (substance_key(w, r) >= 0) {
+                    tag = vols_[w].range_offset + r;
+                    break;
+                }
+            }
+            ch.tag[i] = tag;
+        }
+        if (progress_) progress_->advance();
+    });
+}
+
+// Subdivides the tets of one procedural range along the boundaries of its
+// material function: for each material m it produces (in increasing order,
+// all but the last), vertices are classed -1 (function gives m), +1
+// (something else) or 0 (on a boundary of m, or outside the range: the cut
+// never leaves it), and the tets are cut at that classification, crossings
+// located on the edges by bisection of the function.
+void Mesher::procedural_group(int tag) {
+    const Substance& sub = range_by_tag_[tag]->substance;
+    const auto& F = sub.procedural;
+    int32_t nv = num_vertices();
+    std::vector<std::atomic<uint8_t>> in(nv);
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        const TetChunk& ch = chunks_[c];
+        for (std::size_t i = 0; i < ch.tets.size(); ++i)
+            if (ch.tag[i] == tag)
+                for (int32_t v : ch.tets[i]) in[v].store(1, std::memory_order_relaxed);
+    });
+    std::vector<int32_t> fmat(nv, kNonF);
+    tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
+        if (in[v].load(std::memory_order_relaxed)) fmat[v] = F(position(v));
+    });
+    std::vector<std::atomic<uint8_t>>().swap(in);
+    std::vector<int32_t> present;
+    for (int32_t m : fmat)
+        if (m != kNonF) present.push_back(m);
+    std::sort(present.begin(), present.end());
+    present.erase(std::unique(present.begin(), present.end()), present.end());
+    std::vector<std::pair<int32_t, int32_t>> pairs;  // materials separated by each crossing vertex
+    int32_t pair_base = num_vertices();
+    for (std::size_t mi = 0; mi + 1 < present.size(); ++mi) {
+        int32_t m = present[mi];
+        nv = num_vertices();
+        cls_.resize(nv);
+        tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
+            int32_t f = fmat[v];
+            if (f == kNonF) cls_[v] = 0;
+            else if (f == kCrossF) {
+                const auto& pr = pairs[v - pair_base];
+                cls_[v] = (pr.first == m || pr.second == m) ? 0 : 1;
+            } else cls_[v] = (f == m) ? -1 : 1;
+        });
+        std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
+        std::vector<std::pair<int32_t, int32_t>> new_pairs(keys.size());
+        std::size_t base = npos_.size();
+        add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
+            int32_t a = detail::key_lo(key), b = detail::key_hi(key);
+            bool a_is_m = cls_[a] < 0;
+            Vec3 pm = position(a_is_m ? a : b), po = position(a_is_m ? b : a);
+            double lo = 0, hi = 1;
+            for (int s = 0; s < opt_.bisection_steps; ++s) {
+                double mid = 0.5 * (lo + hi);
+                if (F(pm + (po - pm) * mid) == m) lo = mid;
+                else hi = mid;
+            }
+            double tm = std::clamp(0.5 * (lo + hi), opt_.procedural_margin, 1.0 - opt_.procedural_margin);
+            int32_t other = F(pm + (po - pm) * hi);
+            if (other == m) other = fmat[a_is_m ? b : a];
+            double t = a_is_m ? tm : 1.0 - tm;  // from a to b
+            Vec3 pa = position(a), pb = position(b);
+            p = pa + (pb - pa) * t;
+            for (int u = 0; u < nvol_; ++u) {
+                double xa = value(a, u), xb = value(b, u);
+                vals[u] = xa + (xb - xa) * t;
+            }
+            std::size_t r = &p - &npos_[base];
+            new_pairs[r] = {m, other};
+        });
+        detail::cut_chunks(chunks_, cls_.data(), keys, nv, progress_.get());
+        fmat.resize(num_vertices(), kCrossF);
+        pairs.insert(pairs.end(), new_pairs.begin(), new_pairs.end());
+        ++st_.procedural_passes;
+    }
+    // Resolve the materials: any vertex with a material of its own decides
+    // (after the cuts no tet has two different ones), else the centroid.
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        TetChunk& ch = chunks_[c];
+        for (std::size_t i = 0; i < ch.tets.size(); ++i) {
+            if (ch.tag[i] != tag) continue;
+            const Tet& t = ch.tets[i];
+            int32_t m = kNonF;
+            for (int32_t v : t)
+                if (fmat[v] != kNonF && fmat[v] != kCrossF) {
+                    m = fmat[v];
+                    break;
+                }
+            if (m == kNonF) m = F((position(t[0]) + position(t[1]) + position(t[2]) + position(t[3])) * 0.25);
+            ch.tag[i] = (m == kNoMaterial) ? -1 : -2 - m;
+        }
+    });
+}
+
+TetModel Mesher::assemble() {
+    // final material per tet; -1 drops it
+    std::vector<std::size_t> count(chunks_.size() + 1, 0);
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        TetChunk& ch = chunks_[c];
+        std::size_t n = 0;
+        for (auto& tag : ch.tag) {
+            if (tag >= 0) {
+                MaterialId m = range_by_tag_[tag]->substance.material;
+                tag = -2 - m;
+            }
+            if (tag <= -2) ++n;
+        }
+        count[c + 1] = n;
+    });
+    for (std::size_t c = 0; c < chunks_.size(); ++c) {
+        st_.peak_tets += chunks_[c].tets.size();
+        count[c + 1] += count[c];
+    }
+    TetModel model;
+    model.materials = mt_;
+    const std::size_t ntets = count.back();
+    model.tets.resize(ntets);
+    model.tet_material.resize(ntets);
+    int32_t nv = num_vertices();
+    std::vector<std::atomic<uint8_t>> used(nv);
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        TetChunk& ch = chunks_[c];
+        std::size_t o = count[c];
+        for (std::size_t i = 0; i < ch.tets.size(); ++i) {
+            if (ch.tag[i] > -2) continue;
+            model.tets[o] = ch.tets[i];
+            model.tet_material[o] = -2 - ch.tag[i];
+            for (int32_t v : ch.tets[i]) used[v].store(1, std::memory_order_relaxed);
+            ++o;
+        }
+        TetChunk().tets.swap(ch.tets);
+        std::vector<int32_t>().swap(ch.tag);
+    });
+    std::vector<TetChunk>().swap(chunks_);
+    std::vector<int32_t> remap(nv, -1);
+    int32_t n = 0;
+    for (int32_t v = 0; v < nv; ++v)
+        if (used[v].load(std::memory_order_relaxed)) remap[v] = n++;
+    std::vector<std::atomic<uint8_t>>().swap(used);
+    model.positions.resize(n);
+    tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
+        if (remap[v] >= 0) model.positions[remap[v]] = position(v);
+    });
+    tbb::parallel_for(std::size_t(0), ntets, [&](std::size_t t) {
+        for (auto& v : model.tets[t]) v = remap[v];
+    });
+    std::vector<int32_t>().swap(remap);
+    std::vector<Vec3>().swap(npos_);
+    std::vector<double>().swap(nval_);
+    for (MaterialId m : model.tet_material)
+        if (m < 0 || m >= model.materials.size())
+            throw RuntimeError(ErrorKind::Internal, "material id " + std::to_string(m) + " is not in the material table");
+    model.set_default_colors();
+    model.rebuild_adjacency();
+    return model;
+}
+
+TetModel Mesher::run(LatticeStats* stats) {
+    auto t0 = std::chrono::steady_clock::now();
+    if (g_.nx < 2 || g_.ny < 2 || g_.nz < 2 || sc_.volumes.empty()) {
+        TetModel m;
+        m.materials = mt_;
+        if (stats) *stats = st_;
+        return m;
+    }
+    if (g_.size() >= static_cast<std::size_t>(INT32_MAX) / 2)
+        throw RuntimeError(ErrorKind::Resource, "the lattice has " + std::to_string(g_.size()) +
+                                                    " vertices, more than the mesher can index; lower the resolution");
+    G_ = static_cast<int32_t>(g_.size());
+    eps_ = opt_.snap * g_.h;
+    setup_volumes();
+    std::size_t nlevels = 0;
+    for (auto& v : vols_) nlevels += v.levels.size();
+    std::size_t nproc = 0;
+    for (auto* r : range_by_tag_)
+        if (r->substance.is_procedural()) nproc += 2;
+    const std::size_t nchunks =
+        static_cast<std::size_t>(g_.nz - 1) *
+        ((g_.ny - 1 + std::max(1, 4096 / (g_.nx - 1)) - 1) / std::max(1, 4096 / (g_.nx - 1)));
+    if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", nchunks * (2 + nlevels + nproc));
+    generate_lattice_tets();
+    for (int w = 0; w < nvol_; ++w)
+        for (double L : vols_[w].levels) cut_level(w, L);
+    assign_tags();
+    for (int tag = 0; tag < static_cast<int>(range_by_tag_.size()); ++tag)
+        if (range_by_tag_[tag]->substance.is_procedural()) procedural_group(tag);
+    std::vector<int8_t>().swap(cls_);
+    TetModel model = assemble();
+    progress_.reset();
+    st_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (stats) *stats = st_;
+    return model;
+}
+
+}  // namespace
+
+TetModel mesh_lattice(const SampledScene& scene, const MaterialTable& materials, const LatticeOptions& options,
+                      LatticeStats* stats) {
+    Mesher m(scene, materials, options);
+    return m.run(stats);
+}
+
+}  // namespace strata

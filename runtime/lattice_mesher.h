@@ -1,0 +1,46 @@
+// The lattice mesher (paper §4.3): every cube of the sampling lattice becomes
+// five tets (the central tet's orientation alternating with the parity of
+// i+j+k so face diagonals match), then every tet is cut at the layer
+// boundaries of every volume, in precedence order, each level by a conforming
+// plane cut of the linear interpolant (runtime/tet_cutting.h). Tets in
+// procedural layers are then subdivided along the procedural material
+// boundaries. Each final tet gets the material of the first volume whose
+// range at the tet gives one; tets no volume claims are air and dropped.
+#pragma once
+#include <cstddef>
+
+#include "runtime/sampled_scene.h"
+#include "runtime/tet_model.h"
+
+namespace strata {
+
+struct LatticeOptions {
+    // Field values within snap * h of a level count as on the level (the cut
+    // then passes through the vertex instead of making a sliver next to it).
+    double snap = 1e-3;
+    // Don't cut at a volume's levels where a higher-priority volume already
+    // claims every tet around (the result is conforming either way).
+    bool skip_claimed = true;
+    // Bisection steps locating procedural material boundaries on edges.
+    int bisection_steps = 20;
+    // Procedural crossings are kept at least this fraction of an edge from
+    // its ends (avoids needle tets where the function changes at a vertex).
+    double procedural_margin = 0.02;
+    bool progress = true;
+};
+
+struct LatticeStats {
+    std::size_t lattice_tets = 0;     // tets of the five-tet decomposition (non-air cells)
+    std::size_t levels_cut = 0;       // level passes run
+    std::size_t procedural_passes = 0;
+    std::size_t crossing_vertices = 0;
+    std::size_t peak_tets = 0;        // before dropping air
+    double seconds = 0;
+};
+
+// Throws RuntimeError (Resource) if the lattice is too large to index with
+// 32-bit vertex ids, (BadInput) if a volume's sample count does not match.
+TetModel mesh_lattice(const SampledScene& scene, const MaterialTable& materials, const LatticeOptions& options = {},
+                      LatticeStats* stats = nullptr);
+
+}  // namespace strata

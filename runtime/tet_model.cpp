@@ -1,0 +1,173 @@
+// TetModel basics: copies, measures, adjacency, boundary triangles and their
+// render data, default colours.
+#include "runtime/tet_model.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "runtime/tet_index.h"
+
+namespace strata {
+
+TetModel::TetModel(const TetModel& o)
+    : positions(o.positions),
+      colors(o.colors),
+      tets(o.tets),
+      neighbors(o.neighbors),
+      tet_material(o.tet_material),
+      tet_params(o.tet_params),
+      boundary(o.boundary),
+      materials(o.materials) {}
+
+TetModel& TetModel::operator=(const TetModel& o) {
+    if (this == &o) return *this;
+    TetModel copy(o);
+    *this = std::move(copy);
+    return *this;
+}
+
+double SurfaceMesh::area() const {
+    double a = 0;
+    for (const auto& t : triangles)
+        a += 0.5 * length(cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]));
+    return a;
+}
+
+double TetModel::tet_volume(int32_t t) const {
+    const Tet& k = tets[t];
+    return signed_volume(positions[k[0]], positions[k[1]], positions[k[2]], positions[k[3]]);
+}
+
+Vec3 TetModel::tet_centroid(int32_t t) const {
+    const Tet& k = tets[t];
+    return (positions[k[0]] + positions[k[1]] + positions[k[2]] + positions[k[3]]) * 0.25;
+}
+
+Box TetModel::bounds() const {
+    Box b;
+    for (const Vec3& p : positions) b.extend(p);
+    return b;
+}
+
+void TetModel::rebuild_adjacency() {
+    invalidate_index();
+    const Topology& topo = topology();
+    neighbors.assign(tets.size(), {kNoNeighbor, kNoNeighbor, kNoNeighbor, kNoNeighbor});
+    tbb::parallel_for(std::size_t(0), tets.size(), [&](std::size_t ti) {
+        const Tet& t = tets[ti];
+        for (int f = 0; f < 4; ++f) {
+            int32_t a = t[kTetFaces[f][0]], b = t[kTetFaces[f][1]], c = t[kTetFaces[f][2]];
+            // search around the face vertex with the fewest tets
+            int32_t s = a;
+            if (topo.end(b) - topo.begin(b) < topo.end(s) - topo.begin(s)) s = b;
+            if (topo.end(c) - topo.begin(c) < topo.end(s) - topo.begin(s)) s = c;
+            for (const int32_t* it = topo.begin(s); it != topo.end(s); ++it) {
+                int32_t o = *it;
+                if (o == static_cast<int32_t>(ti)) continue;
+                const Tet& u = tets[o];
+                int hits = 0;
+                for (int32_t x : u) hits += (x == a) + (x == b) + (x == c);
+                if (hits == 3) {
+                    neighbors[ti][f] = o;
+                    break;
+                }
+            }
+        }
+    });
+    rebuild_boundary();
+}
+
+void TetModel::rebuild_boundary() {
+    boundary.clear();
+    for (std::size_t t = 0; t < tets.size(); ++t)
+        for (int f = 0; f < 4; ++f)
+            if (neighbors[t][f] == kNoNeighbor) {
+                BoundaryTriangle b;
+                b.tet = static_cast<int32_t>(t);
+                b.face = f;
+                for (int k = 0; k < 3; ++k) b.v[k] = tets[t][kTetFaces[f][k]];
+                boundary.push_back(b);
+            }
+    update_render_data();
+    invalidate_geometry();
+}
+
+void TetModel::update_render_data() {
+    // Angle-weighted vertex normals; a corner whose face turns more than 60
+    // degrees away from the vertex normal keeps the face normal (creases).
+    std::vector<Vec3> vn(positions.size(), Vec3{0, 0, 0});
+    std::vector<Vec3> fn(boundary.size());
+    for (std::size_t i = 0; i < boundary.size(); ++i) {
+        const auto& b = boundary[i];
+        Vec3 p[3] = {positions[b.v[0]], positions[b.v[1]], positions[b.v[2]]};
+        fn[i] = normalize(cross(p[1] - p[0], p[2] - p[0]));
+        for (int k = 0; k < 3; ++k) {
+            Vec3 e1 = normalize(p[(k + 1) % 3] - p[k]), e2 = normalize(p[(k + 2) % 3] - p[k]);
+            double ang = std::acos(std::clamp(dot(e1, e2), -1.0, 1.0));
+            vn[b.v[k]] += fn[i] * ang;
+        }
+    }
+    for (auto& n : vn) n = normalize(n);
+    Box bb = bounds();
+    double scale = bb.empty() ? 1.0 : 1.0 / std::max({bb.size().x, bb.size().y, bb.size().z, 1e-300});
+    for (std::size_t i = 0; i < boundary.size(); ++i) {
+        auto& b = boundary[i];
+        int axis = 0;
+        Vec3 a{std::abs(fn[i].x), std::abs(fn[i].y), std::abs(fn[i].z)};
+        if (a.y > a.x && a.y >= a.z) axis = 1;
+        else if (a.z > a.x && a.z > a.y) axis = 2;
+        for (int k = 0; k < 3; ++k) {
+            Vec3 n = vn[b.v[k]];
+            if (dot(n, fn[i]) < 0.5) n = fn[i];
+            b.normal[k] = {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)};
+            Vec3 q = (positions[b.v[k]] - bb.lo) * scale;
+            int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            b.uv[k] = {static_cast<float>(q[u]), static_cast<float>(q[v])};
+        }
+    }
+}
+
+void TetModel::set_default_colors() {
+    std::vector<Vec3> sum(positions.size(), Vec3{0, 0, 0});
+    std::vector<int32_t> cnt(positions.size(), 0);
+    for (std::size_t t = 0; t < tets.size(); ++t) {
+        MaterialId m = tet_material[t];
+        Vec3 c = (m >= 0 && m < materials.size()) ? materials[m].color : Vec3{0.8, 0.8, 0.8};
+        for (int32_t v : tets[t]) sum[v] += c, ++cnt[v];
+    }
+    colors.resize(positions.size());
+    for (std::size_t v = 0; v < positions.size(); ++v) {
+        Vec3 c = cnt[v] ? sum[v] / cnt[v] : Vec3{0.8, 0.8, 0.8};
+        colors[v] = {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z)};
+    }
+}
+
+void TetModel::ensure_tet_params() {
+    if (tet_params.size() == tets.size()) return;
+    tet_params.resize(tets.size());
+    for (std::size_t t = 0; t < tets.size(); ++t) {
+        MaterialId m = tet_material[t];
+        if (m < 0 || m >= materials.size()) continue;
+        const Material& mat = materials[m];
+        tet_params[t] = {static_cast<float>(mat.density), static_cast<float>(mat.youngs_modulus),
+                         static_cast<float>(mat.poisson_ratio), static_cast<float>(mat.toughness)};
+    }
+}
+
+void TetModel::blend_tet_params(int32_t t, const Material& m, double w) {
+    ensure_tet_params();
+    TetParams& p = tet_params[t];
+    auto mix = [w](float& a, double b) { a = static_cast<float>((1 - w) * a + w * b); };
+    mix(p.density, m.density);
+    mix(p.youngs_modulus, m.youngs_modulus);
+    mix(p.poisson_ratio, m.poisson_ratio);
+    mix(p.toughness, m.toughness);
+}
+
+void TetModel::blend_vertex_color(int32_t v, const Vec3& c, double w) {
+    Color3& k = colors[v];
+    for (int i = 0; i < 3; ++i) k[i] = static_cast<float>((1 - w) * k[i] + w * c[i]);
+}
+
+}  // namespace strata
