@@ -98,13 +98,13 @@ std::vector<BuiltinSpec> build_table() {
         t.push_back(make("material", Type::Material, Category::Material,
                          "a material: rendering and simulation parameters (unspecified ones get defaults)",
                          {name,
-                          bounded(def("color", V, "{ 0.8 0.8 0.8 }", "diffuse colour, red green blue in 0..1"), 0, 1),
+                          bounded(def("color", V, "{ 0.8 0.8 0.8 }", "diffuse colour: red green blue"), 0, 1),
                           positive(def("density", F, "1000", "mass density in kg/m^3")),
                           positive(def("youngs_modulus", F, "1.0e9", "Young's modulus (stiffness) in Pa")),
-                          bounded(def("poisson_ratio", F, "0.3", "Poisson's ratio, in [0, 0.5)"), 0, 0.5, false, true),
+                          bounded(def("poisson_ratio", F, "0.3", "Poisson's ratio"), 0, 0.5, false, true),
                           non_negative(def("toughness", F, "1.0e6",
                                            "fracture threshold: the principal stress (Pa) at which it cracks")),
-                          bounded(def("shininess", F, "0.0", "specular shininess for rendering, in 0..1"), 0, 1)}));
+                          bounded(def("shininess", F, "0.0", "specular shininess for rendering"), 0, 1)}));
     }
 
     // --- layers ------------------------------------------------------------
@@ -197,7 +197,7 @@ std::vector<BuiltinSpec> build_table() {
                       {input_file("the sketch (PGM/PPM); pixels darker than threshold are inside"),
                        def("axis", V, "{ 0 1 0 }", "extrusion direction; the image lies across it, centred on it"),
                        positive(def("height", F, "1.0", "extrusion length, from the origin along the axis")),
-                       bounded(def("threshold", F, "0.5", "grey level (0..1) separating inside from outside"), 0, 1),
+                       bounded(def("threshold", F, "0.5", "grey level separating inside from outside"), 0, 1),
                        positive(def("size", F, "1.0", "width of the image's longer side in model units"))}));
     t.push_back(field("convex_hull", "signed distance to the convex hull of a mesh",
                       {input_file("the mesh file")}));
@@ -213,7 +213,7 @@ std::vector<BuiltinSpec> build_table() {
                      "first material where noise is below threshold, second elsewhere",
                      {list_of(req("materials", Type::List, "two substances: below and above the threshold"),
                               Type::Substance),
-                      bounded(def("threshold", F, "0.0", "noise level, in [-1, 1]"), -1, 1),
+                      bounded(def("threshold", F, "0.0", "noise level"), -1, 1),
                       positive(def("scale", F, "1.0", "noise feature size")),
                       def("seed", I, "0", "random seed")}));
 
@@ -247,7 +247,7 @@ std::vector<BuiltinSpec> build_table() {
          {non_negative(def("num_particles", I, "10000", "number of particles")),
           positive(def("particle_life", F, "1.0", "particle lifetime"))});
     tool("DIRT", "an even layer of dirt colour on the model's surface",
-         {bounded(def("color", V, "{ 0.5 0.5 0.5 }", "dirt colour, red green blue in 0..1"), 0, 1)});
+         {bounded(def("color", V, "{ 0.5 0.5 0.5 }", "dirt colour: red green blue"), 0, 1)});
     tool("ERODE", "particles that remove small spheres of material where the surface is exposed",
          {non_negative(def("num_particles", I, "2000", "number of particles"))});
     tool("LICHEN", "biological growth: lichen-coloured discoloration of top-facing surfaces",

@@ -235,6 +235,7 @@ void Evaluator::apply_defines() {
         auto it = globals_.find(d.name);
         if (it != globals_.end()) {
             it->second.value = d.value.get();
+            it->second.name_range = where;  // "defined here" now means the command line
             continue;
         }
         diags_.warning(where, "-D " + d.name + ": no script assigns '" + d.name + "'");
@@ -456,6 +457,10 @@ bool Evaluator::post_check(const Node& n) {
     }
     if (n.builtin == "volume") {
         const DValue* layers = n.arg("layers");
+        if (std::get<DList>(layers->data).empty()) {
+            diags_.error(layers->range, "a volume needs at least one layer");
+            return false;
+        }
         const DValue* fill = nullptr;
         for (auto& l : std::get<DList>(layers->data)) {
             const Node& layer = *std::get<NodePtr>(l.data);
@@ -554,16 +559,18 @@ std::optional<Evaluator::Args> Evaluator::bind(const Target& t, const std::vecto
             if (p.variadic) {
                 auto& given = numbered[&p];
                 int expect = 1;
+                bool gap = false;
                 for (auto& [i, a] : given) {
                     if (i != expect) {
                         diags_.error(a->key_range, "'" + a->key + "' is given without '" + p.name + "_" +
                                                        std::to_string(expect) + "'");
                         ok = false;
+                        gap = true;
                         break;
                     }
                     ++expect;
                 }
-                for (int i = 1; i <= p.min_count; ++i)
+                for (int i = 1; i <= p.min_count && !gap; ++i)
                     if (!given.count(i)) {
                         missing(p.name + "_" + std::to_string(i));
                         break;
@@ -685,7 +692,9 @@ std::optional<DValue> Evaluator::check_typed(const Target& t, const std::string&
     std::optional<DValue> v = coerce(val.v, type, element, err);
     if (v) return v;
     std::string expected = type == Type::List ? std::string("list of ") + type_name(element) : type_name(type);
-    if (type == Type::List && err.range.begin != val.v.range.begin) expected = type_name(element);
+    bool inner = err.range.begin != val.v.range.begin || err.range.end != val.v.range.end;
+    if (type == Type::List && inner) expected = type_name(element);
+    if (type == Type::Layers && inner) expected = type_name(Type::Layer);
     auto& d = diags_.error(err.range, "wrong type for '" + key + "' of '" + t.callee + "': expected " + expected +
                                           ", got " + err.got);
     if (!val.global.empty() && err.range.begin == val.v.range.begin && err.range.end == val.v.range.end)
