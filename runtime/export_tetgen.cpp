@@ -1,7 +1,8 @@
 // TetGen .node/.ele writer (1-based): one region attribute per tet =
 // material index + 1. Both files are synced before either is renamed into
-// place, so a failure leaves neither.
+// place, and the .ele is removed again if the .node cannot be.
 #include <filesystem>
+#include <system_error>
 
 #include "runtime/atomic_output.h"
 #include "runtime/model_io.h"
@@ -27,8 +28,14 @@ void write_tetgen(const TetModel& m, const std::string& node_path) {
     }
     node.sync();
     ele.sync();
-    node.publish();
     ele.publish();
+    try {
+        node.publish();
+    } catch (...) {
+        std::error_code ec;
+        std::filesystem::remove(ele_path, ec);
+        throw;
+    }
 }
 
 }  // namespace strata

@@ -98,8 +98,14 @@ ModelCheck check_model(const TetModel& m) {
         } else if (n == 2) {
             const FaceRec &a = faces[i], &b = faces[i + 1];
             if (a.parity == b.parity) ++r.misoriented_faces;
-            if (have_nb && (m.neighbors[a.tet][a.face] != b.tet || m.neighbors[b.tet][b.face] != a.tet))
+            if (have_nb && m.neighbors[a.tet][a.face] == kNoNeighbor && m.neighbors[b.tet][b.face] == kNoNeighbor) {
+                // a crack (separate_along_faces where the vertices stay shared): boundary on both sides
+                ++r.crack_faces;
+                boundary.emplace_back(a.tet, a.face);
+                boundary.emplace_back(b.tet, b.face);
+            } else if (have_nb && (m.neighbors[a.tet][a.face] != b.tet || m.neighbors[b.tet][b.face] != a.tet)) {
                 ++r.neighbor_errors;
+            }
         } else {
             ++r.overshared_faces;
         }

@@ -15,7 +15,8 @@ struct ModelCheck {
     std::size_t overshared_faces = 0;       // a face in more than two tets
     std::size_t misoriented_faces = 0;      // shared face with the same orientation on both sides
     std::size_t neighbor_errors = 0;        // stored neighbours disagree with the matched faces
-    std::size_t boundary_faces = 0;         // faces in exactly one tet
+    std::size_t boundary_faces = 0;         // faces in exactly one tet (plus both sides of crack faces)
+    std::size_t crack_faces = 0;            // faces in two tets that an operator separated (both neighbours none)
     std::size_t boundary_list_errors = 0;   // `boundary` does not list exactly those faces
     std::size_t nonmanifold_edges = 0;      // boundary edges not shared by exactly two boundary triangles, opposite
     std::size_t bad_vertex_refs = 0;        // indices out of range or repeated in a tet
