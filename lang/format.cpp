@@ -112,12 +112,27 @@ private:
     }
 
     // ---- output lines
+    // Ends the current line with the trailing comments collected for it, in
+    // source order. Nothing may follow a line comment on its line, so the
+    // comments after one get lines of their own below it.
     void end_line() {
         if (!has_content_) return;
-        for (const std::string& c : pending_) line_ += " " + c;
+        std::size_t lead = line_.find_first_not_of(' ');
+        std::string indent(lead == std::string::npos ? 0 : lead, ' ');
+        std::vector<std::string> below;
+        bool line_comment = false;
+        for (const std::string& c : pending_) {
+            if (line_comment) {
+                below.push_back(c);
+                continue;
+            }
+            line_ += " " + c;
+            line_comment = c.rfind("//", 0) == 0;
+        }
         pending_.clear();
         out_ += line_;
         out_ += '\n';
+        for (const std::string& c : below) out_ += indent + c + "\n";
         line_.clear();
         has_content_ = false;
     }
@@ -152,11 +167,12 @@ private:
         while (next_comment_ < script_.comments.size() && script_.comments[next_comment_].range.begin < upto) {
             const Comment& c = script_.comments[next_comment_++];
             bool breaks = c.text.rfind("//", 0) == 0 || c.text.find('\n') != std::string::npos;
-            if (inline_context && has_content_) {
-                if (breaks) pending_.push_back(c.text);
-                else line_ += c.text + " ";
+            if (inline_context && has_content_ && !breaks && pending_.empty()) {
+                line_ += c.text + " ";
+            } else if (inline_context && has_content_) {
+                pending_.push_back(c.text);
             } else if (has_content_ && line_of(c.range.begin) == last_line_) {
-                line_ += " " + c.text;
+                pending_.push_back(c.text);
             } else {
                 end_line();
                 blank_line_if_any(c.range.begin);
@@ -230,7 +246,7 @@ private:
             out += " ";
             if (!inline_text(*item, out)) return false;
         }
-        out += v.items.empty() ? " }" : " }";
+        out += " }";
         return true;
     }
 

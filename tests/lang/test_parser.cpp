@@ -467,12 +467,41 @@ TEST(ParseValue, CommandLineValues) {
     EXPECT_EQ(e.error_count(), 4) << e.render_to_string();
 }
 
-// ---- Regressions found by fuzzing (tests/fuzz/fuzz_parse.cpp): each input
-// once crashed, hung or broke the format round trip.
-TEST(ParserFuzzRegressions, PlaceholderInputsParse) {
-    for (std::string input : {std::string("{"), std::string("}"), std::string("A"), std::string("A ="),
-                              std::string("a b("), std::string("\"")}) {
-        auto p = parse_text(input);
-        (void)format_script(p->script);
+// ---- Regressions found by fuzzing (tests/fuzz/fuzz_parse.cpp). fuzz_check
+// makes the same checks as the fuzz target: parsing and rendering never crash;
+// for error-free input the formatted text parses without errors into the same
+// structure, keeps every comment, and formatting is idempotent.
+namespace {
+
+void fuzz_check(const std::string& input) {
+    auto p = parse_text(input, "fuzz.vol");
+    (void)p->diags.render_to_string(DiagnosticFormat::Text);
+    (void)p->diags.render_to_string(DiagnosticFormat::Json);
+    if (!p->diags.has_errors()) {
+        std::string once = format_script(p->script);
+        auto q = parse_text(once, "formatted.vol");
+        ASSERT_FALSE(q->diags.has_errors()) << q->errors() << "--- formatted:\n" << once;
+        EXPECT_TRUE(same_structure(p->script, q->script)) << once;
+        EXPECT_EQ(format_script(q->script), once);
+        EXPECT_EQ(q->script.comments.size(), p->script.comments.size()) << once;
     }
+    DiagnosticEngine d;
+    (void)parse_value(*p->file, d);
+    (void)d.render_to_string();
+}
+
+}  // namespace
+
+TEST(ParserFuzzRegressions, SmallInputs) {
+    for (std::string input : {std::string("{"), std::string("}"), std::string("A"), std::string("A ="),
+                              std::string("a b("), std::string("\""), std::string("/*"), std::string("A = {"),
+                              std::string("float F() {"), std::string("float F("), std::string("A = \"\\")})
+        fuzz_check(input);
+}
+
+// A multi-line block comment before a value was moved to the end of the line
+// after a line comment, which then swallowed it (crash-fdc3fc76...).
+TEST(ParserFuzzRegressions, DeferredCommentAfterLineComment) {
+    fuzz_check("//=)x\"{ a = 1 } // t{\n//own\nY = /* in(/ 4n\n\r\nY =S/* in*/ 4 // two\n //2Vec3f &p { }\n");
+    fuzz_check("A = // c1\n 1 // c2\n");
 }
