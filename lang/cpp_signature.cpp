@@ -110,7 +110,7 @@ DValue cpp_default_value(const CppParamInfo& p) {
     }
     static const std::regex vec(R"(^Vec3f\s*\(\s*([^,()]+),\s*([^,()]+),\s*([^,()]+)\)$)");
     std::smatch m;
-    if (p.type == Type::Vec3 && std::regex_match(t, m, vec)) {
+    if (p.type == Type::Vec3 && t.size() < 200 && std::regex_match(t, m, vec)) {
         std::array<double, 3> a{};
         bool ok = true;
         for (int i = 0; i < 3; ++i) ok = ok && parse_number(trim(m[i + 1].str()), &a[i], &integral);

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
-#include <regex>
+#include <cctype>
 #include <set>
 
 #include "lang/builtins.h"
@@ -30,6 +30,8 @@ struct Val {
     std::string global;  // the global the value was read from, if any
 };
 using MaybeVal = std::optional<Val>;
+
+constexpr int kMaxDepth = 1000;  // values evaluated inside one another (calls, lists, names)
 
 struct Global {
     std::string name;
@@ -142,6 +144,9 @@ private:
     std::vector<std::pair<std::string, const Value*>> shadowed_;  // definitions replaced by a later script
     std::vector<std::pair<std::string, SourceRange>> stack_;  // globals being evaluated, with the reference that led there
     std::set<std::string> reported_undefined_;
+    int depth_ = 0;
+    bool too_deep_reported_ = false;
+    bool in_default_ = false;  // defaults are literals of bounded depth
     Program program_;
 };
 
@@ -179,12 +184,13 @@ void Evaluator::collect() {
         for (const Statement& st : scripts_[si]->statements) {
             if (st.kind == StatementKind::CppFunction && st.cpp) {
                 const CppFunction& f = *st.cpp;
-                if (find_builtin(f.name)) {
+                const BuiltinSpec* op = find_operation(f.name);
+                if (find_builtin(f.name) || (op && op->category != Category::Tool)) {
                     diags_.error(f.name_range, "C++ function '" + f.name + "' has the name of a built-in");
                     continue;
                 }
                 CppSignature sig = analyze_cpp_function(f);
-                if (find_operation(f.name)) {
+                if (op) {
                     if (sig.kind != CppKind::Tool) {
                         diags_.error(f.name_range, "C++ function '" + f.name +
                                                        "' has the name of a built-in tool but is not a tool "
@@ -288,6 +294,20 @@ MaybeVal Evaluator::eval_global(const std::string& name, SourceRange ref) {
 }
 
 MaybeVal Evaluator::evaluate(const Value& v, const std::string& assigned_name) {
+    // A pathological nesting (through names, calls and lists together) is
+    // stopped before the native stack is exhausted.
+    struct Depth {
+        int& d;
+        explicit Depth(int& x) : d(x) { ++d; }
+        ~Depth() { --d; }
+    } depth(depth_);
+    if (depth_ > kMaxDepth && !in_default_) {
+        if (!too_deep_reported_)
+            diags_.error(v.range, "values nested too deeply (more than " + std::to_string(kMaxDepth) +
+                                      " levels through names, calls and lists)");
+        too_deep_reported_ = true;
+        return std::nullopt;
+    }
     Val out;
     out.origin = v.range;
     switch (v.kind) {
@@ -593,7 +613,9 @@ std::optional<Evaluator::Args> Evaluator::bind(const Target& t, const std::vecto
             }
             case ParamKind::Default: {
                 const Value* dv = parsed_default(*t.builtin, p, diags_);
+                in_default_ = true;
                 std::optional<DValue> b = dv ? bind_builtin_param(t, p, p.name, *dv, true) : std::nullopt;
+                in_default_ = false;
                 if (!b) {
                     diags_.error(SourceRange{}, "internal error: the default of '" + p.name + "' of '" + t.callee +
                                                     "' does not type-check");
@@ -862,16 +884,34 @@ void Evaluator::operation(const Statement& s) {
 }
 
 // Lookup("NAME") in C++ bodies reads script variables: check they exist.
+// (A hand scan rather than std::regex, whose recursion grows with the input.)
 void Evaluator::check_lookups() {
-    static const std::regex lookup(R"re(\bLookup\s*\(\s*"([^"\\]*)"\s*\))re");
+    auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
     for (auto& [name, f] : cpp_) {
-        const std::string& src = f.ref.range.text().empty() ? std::string() : std::string(f.ref.range.text());
-        for (auto it = std::sregex_iterator(src.begin(), src.end(), lookup); it != std::sregex_iterator(); ++it) {
-            std::string target = (*it)[1].str();
+        std::string_view src = f.ref.range.text();
+        const std::string_view word = "Lookup";
+        for (std::size_t at = src.find(word); at != std::string_view::npos; at = src.find(word, at + 1)) {
+            if (at > 0 && ident(src[at - 1])) continue;
+            std::size_t i = at + word.size();
+            auto skip = [&] {
+                while (i < src.size() && std::isspace(static_cast<unsigned char>(src[i]))) ++i;
+            };
+            skip();
+            if (i >= src.size() || src[i] != '(') continue;
+            ++i;
+            skip();
+            if (i >= src.size() || src[i] != '"') continue;
+            std::size_t open = i++;
+            while (i < src.size() && src[i] != '"' && src[i] != '\\' && src[i] != '\n') ++i;
+            if (i >= src.size() || src[i] != '"') continue;
+            std::size_t close = i++;
+            skip();
+            if (i >= src.size() || src[i] != ')') continue;
+            std::string target(src.substr(open + 1, close - open - 1));
             if (globals_.count(target) || cpp_.count(target)) continue;
             SourceRange r = f.ref.range;
-            r.begin += static_cast<std::size_t>(it->position(1)) - 1;  // include the quotes
-            r.end = r.begin + target.size() + 2;
+            r.begin += open;  // the string literal, quotes included
+            r.end = r.begin + (close - open + 1);
             undefined(target, r);
         }
     }

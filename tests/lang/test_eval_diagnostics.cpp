@@ -344,3 +344,33 @@ TEST(EvalDiagnostics, DefineWithAWrongType) {
               "    \"big\"\n"
               "    ^~~~~\n");
 }
+
+TEST(EvalDiagnostics, PathologicalNestingIsAnErrorNotACrash) {
+    // A chain of 5000 names, each defined by the next.
+    std::string text;
+    for (int i = 0; i < 5000; ++i) text.append("A").append(std::to_string(i)).append(" = A").append(std::to_string(i + 1)).append("\n");
+    text += "A5000 = 1\n";
+    auto e = evaluate_text(text);
+    EXPECT_EQ(e->diags.error_count(), 1);
+    EXPECT_NE(e->text().find("error: values nested too deeply (more than 1000 levels through names, calls and lists)"),
+              std::string::npos);
+    // Through calls and names together: 8 names, each 190 calls deep.
+    std::string calls;
+    for (int i = 0; i < 8; ++i) {
+        calls.append("X").append(std::to_string(i)).append(" = ");
+        for (int k = 0; k < 190; ++k) calls.append("offset { distance_field = ");
+        calls.append("X").append(std::to_string(i + 1));
+        for (int k = 0; k < 190; ++k) calls.append(" }");
+        calls.append("\n");
+    }
+    calls.append("X8 = sphere { }\n");
+    auto deep = evaluate_text(calls);
+    EXPECT_EQ(deep->diags.error_count(), 1) << deep->text().substr(0, 300);
+    // Just below the limit evaluates.
+    std::string ok;
+    for (int i = 0; i < 900; ++i) ok.append("B").append(std::to_string(i)).append(" = B").append(std::to_string(i + 1)).append("\n");
+    ok += "B900 = 1\n";
+    auto fine = evaluate_text(ok);
+    EXPECT_EQ(fine->text(), "");
+    EXPECT_EQ(std::get<long long>(fine->global("B0")->data), 1);
+}
