@@ -1,14 +1,282 @@
-// Binding of lang::Program to the runtime. (Being written: for now every run
-// stops with a clear error instead of doing nothing.)
+// The binding layer: lang::Program (typed description, no geometry) ->
+// strata::Scene (runtime objects) -> sampled lattice -> TetModel -> files.
+//
+// Every runtime object is built from a description node that remembers where
+// it was written, so a runtime failure (a missing mesh, a lattice too large
+// for --max-memory) is reported at the script line that asked for it.
 #include "lang/cli/realize.h"
 
-namespace strata::cli {
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <sstream>
 
-int realize_and_run(const lang::Program& program, const RunOptions&, lang::DiagnosticEngine& diags) {
-    lang::SourceRange where;
-    if (!program.globals.empty()) where = program.globals.back().second.range;
-    diags.error(where, "building models is not implemented yet");
-    return 70;
+#include "lang/builtins.h"
+#include "lang/cli/bind_fields.h"
+#include "lang/cli/bind_support.h"
+#include "runtime/errors.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/model_io.h"
+#include "runtime/render_png.h"
+#include "runtime/sampled_scene.h"
+#include "runtime/volume_surface_field.h"
+
+namespace strata::cli {
+namespace {
+
+using lang::DValue;
+using lang::Node;
+using lang::NodePtr;
+using lang::SourceRange;
+
+// Everything one `strata run` builds, cached by description node so a volume
+// named twice (in a precedence and in -o) is meshed once.
+class Realizer {
+public:
+    Realizer(const lang::Program& program, const RunOptions& options) : program_(program), options_(options), binder_(materials_) {}
+
+    // The model a value denotes (a volume, a precedence, or a loaded model).
+    const TetModel& model(const DValue& value, const std::string& name);
+    // The flattened precedence list of layered volumes a volume value denotes.
+    std::vector<LayeredVolume> volumes(const DValue& value);
+
+    FieldBinder& fields() { return binder_; }
+    const lang::Program& program() const { return program_; }
+
+private:
+    std::vector<LayeredVolume> volume_node(const Node& node);
+    LayerSpec layer(const DValue& value, bool* interior);
+
+    const lang::Program& program_;
+    const RunOptions& options_;
+    MaterialTable materials_;
+    FieldBinder binder_;
+    std::map<const Node*, std::vector<LayeredVolume>> volume_cache_;
+    std::map<const Node*, TetModel> model_cache_;
+};
+
+LayerSpec Realizer::layer(const DValue& value, bool* interior) {
+    const Node& node = require_node(value, "layer");
+    *interior = node.builtin == "interior_layer";
+    LayerSpec spec;
+    spec.substance = binder_.substance(*node.arg("material"), node);
+    const DValue* thickness = node.arg("thickness");
+    if (thickness && std::holds_alternative<std::monostate>(thickness->data)) {
+        if (!*interior)
+            throw BindError(where(*thickness, node), "an exterior layer cannot be 'fill': it would fill all of space",
+                            65, "give the layer a thickness, e.g. thickness = 0.1");
+        spec.fill = true;
+    } else if (thickness) {
+        spec.thickness = thickness->as_number();
+    }
+    return spec;
+}
+
+std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
+    if (node.builtin == "precedence") {
+        std::vector<LayeredVolume> out;
+        for (int i = 1;; ++i) {
+            const DValue* v = node.arg("volume_" + std::to_string(i));
+            if (!v) break;
+            auto part = volumes(*v);
+            out.insert(out.end(), part.begin(), part.end());
+        }
+        return out;
+    }
+    if (node.builtin == "load")
+        throw BindError(node.range, "a loaded model cannot be combined with other volumes yet", 70,
+                        "use the loaded model directly, e.g. -o NAME=file or as a tool's model");
+    if (node.builtin != "volume")
+        throw BindError(node.range, "'" + node.builtin + "' is not a volume", 70);
+
+    std::vector<LayeredVolume> out;
+    LayeredVolume volume;
+    volume.name = node.assigned_name.empty() ? "volume" : node.assigned_name;
+    const DValue& df = *node.arg("distance_field");
+    const Node* df_node = as_node(df);
+    if (df_node && df_node->builtin == "from_volume_surface") {
+        // Figure 2c: the inner volume keeps its materials; this volume's
+        // layers wrap its outermost surface and apply where it gives none.
+        out = volumes(*df_node->arg("volume"));
+        Scene inner;
+        inner.precedence = out;
+        FieldPtr surface = guarded(df_node->range, [&] { return make_volume_surface_field(inner); });
+        volume.field = binder_.with_velocity(surface, *df_node, df_node->range);
+    } else {
+        volume.field = binder_.field(df, node);
+    }
+    bool seen_fill = false;
+    const auto& items = std::get<lang::DList>(node.arg("layers")->data);
+    for (const DValue& item : items) {
+        bool interior = false;
+        LayerSpec spec = layer(item, &interior);
+        if (interior && seen_fill)
+            throw BindError(where(item, node), "this interior layer is never reached: an earlier layer is 'fill'", 65,
+                            "move the fill layer last among the interior layers");
+        seen_fill = seen_fill || spec.fill;
+        (interior ? volume.interior : volume.exterior).push_back(std::move(spec));
+    }
+    if (const DValue* r = node.arg("resolution")) volume.resolution = static_cast<int>(r->as_number());
+    if (!volume.resolution) volume.resolution = binder_.resolution_hint(df);
+    out.push_back(std::move(volume));
+    return out;
+}
+
+std::vector<LayeredVolume> Realizer::volumes(const DValue& value) {
+    const Node& node = require_node(value, "volume");
+    auto it = volume_cache_.find(&node);
+    if (it != volume_cache_.end()) return it->second;
+    auto result = volume_node(node);
+    volume_cache_.emplace(&node, result);
+    return result;
+}
+
+const TetModel& Realizer::model(const DValue& value, const std::string& name) {
+    const Node& node = require_node(value, "volume");
+    auto it = model_cache_.find(&node);
+    if (it != model_cache_.end()) return it->second;
+
+    TetModel model;
+    if (node.builtin == "load") {
+        model = guarded(node.range, [&] { return read_model(std::get<std::string>(node.arg("file")->data)); });
+    } else {
+        Scene scene;
+        scene.precedence = volumes(value);
+        scene.materials = materials_;
+        SamplingOptions sampling;
+        if (options_.resolution > 0) sampling.resolution = options_.resolution;
+        sampling.max_memory = options_.max_memory;
+        SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
+        LatticeOptions lattice;
+        lattice.progress = options_.verbosity > 0;
+        LatticeStats stats;
+        model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
+        if (options_.verbosity > 1)
+            report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
+                        std::to_string(sampled.grid.ny) + "x" + std::to_string(sampled.grid.nz) + ", " +
+                        std::to_string(model.num_tets()) + " tets, " + std::to_string(model.num_vertices()) +
+                        " vertices");
+        if (model.num_tets() == 0)
+            strata::warn(name + ": the model has no tetrahedra (no layer gives any material inside the lattice)");
+    }
+    return model_cache_.emplace(&node, std::move(model)).first->second;
+}
+
+// --- outputs -----------------------------------------------------------------
+
+struct OutputRequest {
+    std::string name;  // empty: the last model
+    std::string path;
+};
+
+std::vector<OutputRequest> parse_outputs(const RunOptions& options, const lang::Program& program) {
+    std::vector<OutputRequest> out;
+    for (const std::string& o : options.outputs) {
+        auto eq = o.find('=');
+        if (eq != std::string::npos && eq > 0 && program.global(o.substr(0, eq)))
+            out.push_back({o.substr(0, eq), o.substr(eq + 1)});
+        else if (eq != std::string::npos && eq > 0 && o.find('/') > eq && o.find('.') > eq)
+            throw BindError({}, "-o " + o + ": the script defines no model named '" + o.substr(0, eq) + "'", 64);
+        else
+            out.push_back({"", o});
+    }
+    return out;
+}
+
+// The model `-o FILE` writes: the last one the scripts define or operate on.
+std::optional<std::pair<std::string, const DValue*>> last_model(const lang::Program& program) {
+    std::optional<std::pair<std::string, const DValue*>> last;
+    for (auto& [name, value] : program.globals)
+        if (value.type == lang::Type::Volume) last = {name, &value};
+    if (!program.operations.empty())
+        for (auto it = program.operations.rbegin(); it != program.operations.rend(); ++it) {
+            auto m = it->args.find("model");
+            if (m != it->args.end() && as_node(m->second)) {
+                const Node* n = as_node(m->second);
+                return std::make_pair(n->assigned_name.empty() ? std::string("model") : n->assigned_name, &m->second);
+            }
+        }
+    return last;
+}
+
+void write_output(const TetModel& model, const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    if (ext == ".png") {
+        RenderOptions render;
+        render_png(model, path, render);
+    } else {
+        write_model(model, path);
+    }
+}
+
+}  // namespace
+
+int realize_and_run(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags) {
+    try {
+        Realizer realizer(program, options);
+        std::vector<OutputRequest> outputs = parse_outputs(options, program);
+
+        // Operations, in script order.
+        for (const lang::Operation& op : program.operations) {
+            if (op.tool == "save") {
+                const DValue& m = op.args.at("model");
+                const std::string& file = std::get<std::string>(op.args.at("file").data);
+                const Node* n = as_node(m);
+                const TetModel& model = realizer.model(m, n && !n->assigned_name.empty() ? n->assigned_name : "model");
+                guarded(op.range, [&] { write_output(model, file); return 0; });
+                continue;
+            }
+            throw BindError(op.range, "the tool '" + op.tool + "' is not implemented yet", 70,
+                            "tools arrive with the operators; 'strata check' accepts this script");
+        }
+
+        if (outputs.empty() && options.dump_fields.empty()) {
+            if (options.verbosity > 0)
+                report_note("strata: nothing to write (give -o FILE to write the model)");
+        }
+        for (const std::string& name : options.dump_fields) {
+            const DValue* value = program.global(name);
+            if (!value) throw BindError({}, "--dump-field " + name + ": the script defines no value named '" + name + "'", 64);
+            if (outputs.empty()) throw BindError({}, "--dump-field " + name + " needs -o FILE.vdb", 64);
+            dump_field(realizer.fields(), *value, name, outputs.front().path, options);
+            outputs.erase(outputs.begin());
+        }
+        for (const OutputRequest& out : outputs) {
+            const DValue* value = nullptr;
+            std::string name = out.name;
+            if (name.empty()) {
+                auto last = last_model(program);
+                if (!last) throw BindError({}, "-o " + out.path + ": the scripts define no model to write", 65);
+                name = last->first;
+                value = last->second;
+            } else {
+                value = program.global(name);
+                if (value->type != lang::Type::Volume)
+                    throw BindError(value->range, "-o " + name + "=" + out.path + ": '" + name + "' is a " +
+                                                      lang::type_name(value->type) + ", not a model",
+                                    64);
+            }
+            const TetModel& model = realizer.model(*value, name);
+            guarded(value->range, [&] { write_output(model, out.path); return 0; });
+            if (options.verbosity > 0)
+                report_note("strata: wrote " + out.path + " (" + name + ": " + std::to_string(model.num_tets()) +
+                            " tets, " + std::to_string(model.num_vertices()) + " vertices)");
+        }
+        return 0;
+    } catch (const BindError& e) {
+        auto& d = diags.error(e.range, e.message);
+        if (!e.hint.empty()) d.notes.push_back({{}, e.hint});
+        return e.code;
+    } catch (const RuntimeError& e) {
+        diags.error({}, e.what());
+        return exit_code_for_kind(e.kind());
+    } catch (const std::bad_alloc&) {
+        diags.error({}, "out of memory; lower --resolution or --max-memory");
+        return 70;
+    } catch (const std::exception& e) {
+        diags.error({}, std::string("internal error: ") + e.what());
+        return 70;
+    }
 }
 
 }  // namespace strata::cli
