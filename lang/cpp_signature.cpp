@@ -1,7 +1,5 @@
 #include "lang/cpp_signature.h"
 
-#include <cstdlib>
-#include <regex>
 
 namespace strata::lang {
 namespace {
@@ -13,18 +11,6 @@ std::string normalize(std::string t) {
         if (c != ' ' && c != '\t' && c != '\n' && c != '\r') out += c;
     if (out.rfind("const", 0) == 0) out = out.substr(5);
     return out;
-}
-
-bool parse_number(const std::string& s, double* x, bool* integral) {
-    std::string t = s;
-    if (!t.empty() && (t.back() == 'f' || t.back() == 'F') && t.find_first_of("xX") == std::string::npos)
-        t.pop_back();
-    if (t.empty()) return false;
-    char* end = nullptr;
-    *x = std::strtod(t.c_str(), &end);
-    if (end != t.c_str() + t.size()) return false;
-    *integral = t.find_first_of(".eE") == std::string::npos;
-    return true;
 }
 
 std::string trim(const std::string& s) {
@@ -89,46 +75,11 @@ CppSignature analyze_cpp_function(const CppFunction& f) {
 }
 
 DValue cpp_default_value(const CppParamInfo& p) {
-    std::string t = trim(p.default_text);
+    // Kept as C++ text, unevaluated: the default belongs to the C++ function
+    // and means whatever the C++ compiler makes of it.
     DValue v;
-    double x = 0;
-    bool integral = false;
-    if ((p.type == Type::Float || p.type == Type::Integer) && parse_number(t, &x, &integral)) {
-        if (p.type == Type::Integer && integral) {
-            v.type = Type::Integer;
-            v.data = static_cast<long long>(x);
-        } else if (p.type == Type::Float) {
-            v.type = Type::Float;
-            v.data = x;
-        }
-        if (v.type != Type::Nothing) return v;
-    }
-    if (p.type == Type::Integer && (t == "true" || t == "false")) {
-        v.type = Type::Integer;
-        v.data = static_cast<long long>(t == "true");
-        return v;
-    }
-    static const std::regex vec(R"(^Vec3f\s*\(\s*([^,()]+),\s*([^,()]+),\s*([^,()]+)\)$)");
-    std::smatch m;
-    if (p.type == Type::Vec3 && t.size() < 200 && std::regex_match(t, m, vec)) {
-        std::array<double, 3> a{};
-        bool ok = true;
-        for (int i = 0; i < 3; ++i) ok = ok && parse_number(trim(m[i + 1].str()), &a[i], &integral);
-        if (ok) {
-            v.type = Type::Vec3;
-            v.data = a;
-            return v;
-        }
-    }
-    bool pointer = normalize(p.default_text).empty() ? false : true;
-    if (pointer && (t == "NULL" || t == "nullptr") &&
-        (p.type == Type::List || p.type == Type::Material || p.type == Type::Model || p.type == Type::Volume ||
-         p.type == Type::Any)) {
-        v.type = Type::Nothing;
-        return v;
-    }
     v.type = Type::Any;
-    v.data = p.default_text;
+    v.data = trim(p.default_text);
     return v;
 }
 

@@ -37,8 +37,7 @@ struct CppSignature {
 CppSignature analyze_cpp_function(const CppFunction& f);
 // Maps a C++ parameter type ("Vec3f &", "List<Material*> *") to a language type.
 Type cpp_type(const std::string& cpp, Type* element);
-// The bound value of a parameter left out of a call: its default as a typed
-// literal when it is one (1.0, 10000, Vec3f(0,0,0), NULL), else {Any, C++ text}.
+// The bound value of a parameter left out of a call: {Any, its C++ default text}.
 DValue cpp_default_value(const CppParamInfo& p);
 
 }  // namespace strata::lang

@@ -20,9 +20,8 @@
 //  * Input files are {String, absolute resolved path}; output files absolute.
 //  * Defaults have an invalid range (no source location); explicit values
 //    have the range where they are written.
-//  * A C++ parameter left out is bound to its C++ default when that is a plain
-//    literal (1.0, 10000, Vec3f(0,0,0), NULL -> nothing); otherwise to
-//    {Any, std::string C++ text}, unevaluated.
+//  * A C++ parameter left out of a call is bound to {Any, std::string C++
+//    default text}, unevaluated ("Vec3f(0,0,0)", "NULL", "1.0").
 //  * Per-layer velocities are desugared (lang/desugar.h) unless
 //    EvalOptions::desugar is false: layers in the Program carry no velocity.
 #pragma once

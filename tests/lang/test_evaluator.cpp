@@ -271,12 +271,13 @@ TEST(Evaluator, UserDefinedToolsBindToTheirCppParameters) {
     EXPECT_EQ(op.args.at("model").type, Type::Model);
     EXPECT_EQ(op.args.at("magnitude").type, Type::Float);
     EXPECT_EQ(std::get<double>(op.args.at("magnitude").data), 2.0);
-    // Left-out parameters: plain C++ literals become typed values...
-    EXPECT_EQ(std::get<V3>(op.args.at("position").data), (V3{0, 0, 0}));
     EXPECT_EQ(std::get<DList>(op.args.at("affects").data).size(), 1u);
-    // ... anything else stays C++ text, unevaluated.
-    EXPECT_EQ(op.args.at("g").type, Type::Any);
+    EXPECT_EQ(std::get<DList>(op.args.at("affects").data)[0].type, Type::Material);
+    // Left-out parameters keep their C++ default text, unevaluated.
+    EXPECT_EQ(op.args.at("position").type, Type::Any);
+    EXPECT_EQ(std::get<std::string>(op.args.at("position").data), "Vec3f(0,0,0)");
     EXPECT_EQ(std::get<std::string>(op.args.at("g").data), "Gadget(2)");
+    EXPECT_FALSE(op.args.at("g").range.valid());
 }
 
 TEST(Evaluator, CallsOfCppSubstancesWithParameters) {
@@ -289,7 +290,8 @@ TEST(Evaluator, CallsOfCppSubstancesWithParameters) {
     EXPECT_EQ(call->builtin, "RINGS");
     EXPECT_EQ(call->type, Type::Substance);
     EXPECT_EQ(std::get<double>(call->arg("period")->data), 0.5);
-    EXPECT_EQ(std::get<long long>(call->arg("count")->data), 3);
+    EXPECT_EQ(call->arg("period")->type, Type::Float);
+    EXPECT_EQ(std::get<std::string>(call->arg("count")->data), "3");
     EXPECT_EQ(call->arg("p"), nullptr);  // the point is implicit
 }
 

@@ -47,7 +47,6 @@ TEST(PaperSpec, ParsesAndEvaluatesWithOnlyUndefinedNames) {
                                       "TREE",            "BRICK_PAVING", "DIRT",          "TRUNK",
                                       "GROUND_PLANE",    "GARGOYLE",     "SHINY_BRONZE"};
     EXPECT_EQ(undefined, expected) << diags.render_to_string();
-    if (getenv("SHOW")) std::cerr << diags.render_to_string();
     // What the paper does define evaluates.
     EXPECT_TRUE(program.global("CHOCOLATE"));
     EXPECT_EQ(program.cpp_functions.size(), 6u);  // STRIPED_CHOCOLATE HAMMER WASH REMOVE_DIRT CLINGING POLISH
