@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <cctype>
 #include <set>
@@ -76,6 +77,8 @@ struct ParsedDefault {
 };
 const Value* parsed_default(const BuiltinSpec& b, const ParamSpec& p, DiagnosticEngine& diags) {
     static std::map<std::string, ParsedDefault> cache;
+    static std::mutex mutex;
+    std::lock_guard<std::mutex> lock(mutex);
     std::string key = b.name + "." + p.name;
     auto it = cache.find(key);
     if (it == cache.end()) {
@@ -800,10 +803,7 @@ std::optional<DValue> Evaluator::coerce(const DValue& v, Type target, Type eleme
         } else {
             // A single value where a list is expected is a one-element list.
             auto c = coerce(v, elem, Type::Any, err);
-            if (!c) {
-                if (target == Type::Layers || elem == Type::Any) return std::nullopt;
-                return std::nullopt;
-            }
+            if (!c) return std::nullopt;
             out.push_back(*c);
         }
         DValue r = v;
