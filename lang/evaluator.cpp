@@ -958,6 +958,19 @@ Program Evaluator::run() {
         if (ra != rb) return ra < rb;
         return a->range.begin < b->range.begin;
     });
+    // Output files identify materials by name: two different materials must not share one.
+    std::map<std::string, const Node*> by_name;
+    for (const NodePtr& m : mats) {
+        const DValue* n = m->arg("name");
+        if (!n) continue;
+        const std::string& name = std::get<std::string>(n->data);
+        auto [it, fresh] = by_name.emplace(name, m.get());
+        if (fresh) continue;
+        auto& d = diags_.warning(n->range.valid() ? n->range : m->range,
+                                 "two different materials are named '" + name + "'");
+        const DValue* first = it->second->arg("name");
+        d.notes.push_back({first->range.valid() ? first->range : it->second->range, "the other one is here"});
+    }
     program_.materials = std::move(mats);
     return std::move(program_);
 }

@@ -374,3 +374,19 @@ TEST(EvalDiagnostics, PathologicalNestingIsAnErrorNotACrash) {
     EXPECT_EQ(fine->text(), "");
     EXPECT_EQ(std::get<long long>(fine->global("B0")->data), 1);
 }
+
+TEST(EvalDiagnostics, TwoMaterialsWithOneName) {
+    auto e = evaluate_text(
+        "A = material { name = \"clay\" }\n"
+        "B = material { name = \"clay\" density = 2000 }\n"
+        "C = A\n");
+    EXPECT_EQ(e->text(),
+              "test.vol:2:23: warning: two different materials are named 'clay'\n"
+              "    B = material { name = \"clay\" density = 2000 }\n"
+              "                          ^~~~~~\n"
+              "test.vol:1:23: note: the other one is here\n"
+              "    A = material { name = \"clay\" }\n"
+              "                          ^~~~~~\n");
+    EXPECT_FALSE(e->diags.has_errors());
+    EXPECT_EQ(e->program.materials.size(), 2u);  // C is A, not a third material
+}
