@@ -1,0 +1,187 @@
+// from_volume_surface: the outermost material interface of an inner scene,
+// re-distanced, against distances to the union of balls computed by brute
+// force (dense samples of the union's boundary).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "runtime/errors.h"
+#include "runtime/implicit_fields.h"
+#include "runtime/scene.h"
+#include "runtime/volume_surface_field.h"
+
+namespace strata {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+LayerSpec fill(MaterialId m) {
+    LayerSpec l;
+    l.substance.material = m;
+    l.fill = true;
+    return l;
+}
+LayerSpec layer(MaterialId m, double t) {
+    LayerSpec l;
+    l.substance.material = m;
+    l.thickness = t;
+    return l;
+}
+
+// Signed distance to the union of two balls by brute force over boundary samples.
+struct TwoBalls {
+    Vec3 c1, c2;
+    double r;
+    std::vector<Vec3> boundary;
+    TwoBalls(Vec3 a, Vec3 b, double rad) : c1(a), c2(b), r(rad) {
+        for (int i = 0; i <= 100; ++i)
+            for (int j = 0; j < 200; ++j) {
+                double th = kPi * i / 100, ph = 2 * kPi * j / 200;
+                Vec3 d{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+                Vec3 p1 = c1 + d * r, p2 = c2 + d * r;
+                if (length(p1 - c2) >= r) boundary.push_back(p1);
+                if (length(p2 - c1) >= r) boundary.push_back(p2);
+            }
+    }
+    bool inside(const Vec3& p) const { return length(p - c1) < r || length(p - c2) < r; }
+    double distance(const Vec3& p) const {
+        double best = 1e300;
+        for (const Vec3& s : boundary) best = std::min(best, dot(p - s, p - s));
+        return inside(p) ? -std::sqrt(best) : std::sqrt(best);
+    }
+};
+
+Scene two_ball_scene(const TwoBalls& b, double exterior = 0) {
+    Scene s;
+    LayeredVolume a, c;
+    a.name = "a";
+    a.field = make_sphere(b.c1, b.r);
+    a.interior = {fill(0)};
+    c.name = "c";
+    c.field = make_sphere(b.c2, b.r);
+    c.interior = {fill(1)};
+    if (exterior > 0) c.exterior = {layer(2, exterior)};
+    s.precedence = {a, c};
+    return s;
+}
+
+TEST(VolumeSurface, RedistancedUnionOfBallsWithinOneCell) {
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
+    Grid g;
+    g.h = 0.05;
+    g.nx = 41;
+    g.ny = g.nz = 31;
+    g.origin = {-1.0, -0.75, -0.75};
+    std::vector<float> v;
+    f->sample(g, 1e30, v);
+    double max_err = 0;
+    for (int k = 0; k < g.nz; k += 2)
+        for (int j = 0; j < g.ny; j += 2)
+            for (int i = 0; i < g.nx; i += 3) {
+                Vec3 p = g.point(i, j, k);
+                double ref = balls.distance(p);
+                max_err = std::max(max_err, std::fabs(v[g.index(i, j, k)] - ref));
+                if (std::fabs(ref) > g.h) {
+                    ASSERT_EQ(v[g.index(i, j, k)] < 0, ref < 0);
+                }
+            }
+    EXPECT_LE(max_err, g.h);
+    // The bounds cover both balls.
+    Box b = f->bounds();
+    EXPECT_LE(b.lo.x, -0.7 + 1e-12);
+    EXPECT_GE(b.hi.x, 0.75 - 1e-12);
+}
+
+TEST(VolumeSurface, ExteriorLayersOfTheInnerVolumeAreMaterial) {
+    // A ball with a 0.1 exterior layer: the outer surface is the r + 0.1 sphere.
+    Scene s;
+    LayeredVolume a;
+    a.field = make_sphere({0, 0, 0}, 0.4);
+    a.interior = {fill(0)};
+    a.exterior = {layer(1, 0.1)};
+    s.precedence = {a};
+    FieldPtr f = make_volume_surface_field(s);
+    Grid g;
+    g.h = 0.05;
+    g.nx = g.ny = g.nz = 33;
+    g.origin = {-0.8, -0.8, -0.8};
+    std::vector<float> v;
+    f->sample(g, 1e30, v);
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i)
+                ASSERT_NEAR(v[g.index(i, j, k)], length(g.point(i, j, k)) - 0.5, g.h);
+}
+
+TEST(VolumeSurface, CavitiesCountAsInside) {
+    // A hollow shell (0.15 of material, then nothing): its outer surface is the
+    // r = 0.5 sphere, and the empty core is inside it.
+    Scene s;
+    LayeredVolume a;
+    a.field = make_sphere({0, 0, 0}, 0.5);
+    a.interior = {layer(0, 0.15), fill(kNoMaterial)};
+    s.precedence = {a};
+    EXPECT_EQ(s.label({0, 0, 0}), kNoMaterial);
+    FieldPtr f = make_volume_surface_field(s);
+    EXPECT_NEAR(f->eval({0, 0, 0}), -0.5, 0.05);
+    EXPECT_NEAR(f->eval({0.8, 0, 0}), 0.3, 0.05);
+    EXPECT_NEAR(f->eval({0, 0.5, 0}), 0.0, 0.03);
+}
+
+TEST(VolumeSurface, WrappingLayerAroundProtrudingInnerVolume) {
+    // Figure 2c: precedence { inner volumes..., a volume on this surface with a
+    // 0.1 exterior layer }. The inner materials stay; the wrapper is the union
+    // of the balls grown by 0.1 minus the balls (volume by the lens formula).
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    Scene inner = two_ball_scene(balls);
+    Scene scene = inner;
+    LayeredVolume wrap;
+    wrap.name = "wrap";
+    VolumeSurfaceOptions opt;
+    opt.resolution = 64;
+    wrap.field = make_volume_surface_field(inner, opt);
+    wrap.exterior = {layer(5, 0.1)};
+    scene.precedence.push_back(wrap);
+    double d = length(balls.c1 - balls.c2);
+    auto ball = [](double r) { return 4.0 / 3.0 * kPi * r * r * r; };
+    auto lens = [&](double r) { return kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0; };
+    auto union_volume = [&](double r) { return 2 * ball(r) - lens(r); };
+    std::uint64_t state = 77;
+    auto uni = [&] {
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return static_cast<double>((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+    };
+    Box box{{-0.85, -0.6, -0.6}, {0.9, 0.65, 0.6}};
+    Vec3 sz = box.size();
+    const int n = 100000;
+    int hits[6] = {0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+        Vec3 p{box.lo.x + sz.x * uni(), box.lo.y + sz.y * uni(), box.lo.z + sz.z * uni()};
+        MaterialId m = scene.label(p);
+        if (m >= 0) ++hits[m];
+    }
+    double vol = sz.x * sz.y * sz.z;
+    double got = hits[5] * vol / n, expect = union_volume(0.55) - union_volume(0.45);
+    double sigma = std::sqrt(expect / vol * (1 - expect / vol) / n) * vol;
+    // Monte Carlo error plus the lattice's interpolation error (a fraction of a cell over the area).
+    EXPECT_NEAR(got, expect, 4 * sigma + 0.02 * expect);
+    EXPECT_NEAR(hits[0] * vol / n, ball(0.45), 4 * std::sqrt(ball(0.45) / n * vol));
+}
+
+TEST(VolumeSurface, RejectsEmptyOrUnboundedInner) {
+    EXPECT_THROW(make_volume_surface_field(Scene{}), RuntimeError);
+    Scene s;
+    LayeredVolume p;
+    p.field = make_plane({0, 0, 0}, {0, 1, 0});
+    p.interior = {fill(0)};
+    s.precedence = {p};
+    EXPECT_THROW(make_volume_surface_field(s), RuntimeError);
+}
+
+}  // namespace
+}  // namespace strata
