@@ -188,11 +188,14 @@ Script Parser::parse_script() {
 
     // Comments inside C++ blocks belong to the verbatim C++ source.
     final_comments_ = lex_.take_comments();
+    // Both lists are in source order: one sweep.
+    std::vector<SourceRange> cpp;
+    for (const Statement& s : script.statements)
+        if (s.kind == StatementKind::CppFunction) cpp.push_back(s.range);
+    std::size_t k = 0;
     for (const Comment& c : final_comments_) {
-        bool inside = false;
-        for (const Statement& s : script.statements)
-            if (s.kind == StatementKind::CppFunction && c.range.begin >= s.range.begin && c.range.end <= s.range.end)
-                inside = true;
+        while (k < cpp.size() && cpp[k].end <= c.range.begin) ++k;
+        bool inside = k < cpp.size() && c.range.begin >= cpp[k].begin && c.range.end <= cpp[k].end;
         if (!inside) script.comments.push_back(c);
     }
     return script;
