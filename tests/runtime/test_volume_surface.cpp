@@ -56,10 +56,8 @@ struct TwoBalls {
 Scene two_ball_scene(const TwoBalls& b, double exterior = 0) {
     Scene s;
     LayeredVolume a, c;
-    a.name = "a";
     a.field = make_sphere(b.c1, b.r);
     a.interior = {fill(0)};
-    c.name = "c";
     c.field = make_sphere(b.c2, b.r);
     c.interior = {fill(1)};
     if (exterior > 0) c.exterior = {layer(2, exterior)};
