@@ -209,6 +209,10 @@ void Mesher::generate_lattice_tets() {
     tbb::parallel_for(0, static_cast<int>(chunks_.size()), [&](int c) {
         int k = c / jblocks, j0 = (c % jblocks) * rows, j1 = std::min(cy, j0 + rows);
         TetChunk& ch = chunks_[c];
+        // room for the pieces of later cuts, so they rarely reallocate
+        std::size_t cap = static_cast<std::size_t>(j1 - j0) * cx * 5;
+        ch.tets.reserve(cap + cap / 4);
+        ch.tag.reserve(cap + cap / 4);
         for (int j = j0; j < j1; ++j)
             for (int i = 0; i < cx; ++i) {
                 int32_t corner[8];
@@ -450,8 +454,8 @@ TetModel Mesher::assemble() {
     for (MaterialId m : model.tet_material)
         if (m < 0 || m >= model.materials.size())
             throw RuntimeError(ErrorKind::Internal, "material id " + std::to_string(m) + " is not in the material table");
-    model.set_default_colors();
     model.rebuild_adjacency();
+    model.set_default_colors();
     return model;
 }
 

@@ -1,5 +1,6 @@
 #include "runtime/tet_cutting.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -44,6 +45,9 @@ void cut_chunks(std::vector<TetChunk>& chunks, const int8_t* cls, const std::vec
         if (it == keys.end() || *it != k) throw RuntimeError(ErrorKind::Internal, "tet cutting: crossing edge not found");
         return first_new + static_cast<int32_t>(it - keys.begin());
     };
+    // Pieces go to a per-thread scratch chunk, then back into the chunk's own
+    // storage: buffers are reused instead of reallocated at every level.
+    tbb::enumerable_thread_specific<TetChunk> scratch;
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         TetChunk& ch = chunks[c];
         std::size_t n = ch.tets.size(), first = n;
@@ -53,13 +57,9 @@ void cut_chunks(std::vector<TetChunk>& chunks, const int8_t* cls, const std::vec
                 break;
             }
         if (first < n) {
-            // Rebuild the chunk from the first crossing tet on; a chunk grows by
-            // a few pieces per crossing tet.
-            TetChunk next;
-            next.tets.reserve(n + n / 4 + 16);
-            next.tag.reserve(n + n / 4 + 16);
-            next.tets.assign(ch.tets.begin(), ch.tets.begin() + first);
-            next.tag.assign(ch.tag.begin(), ch.tag.begin() + first);
+            TetChunk& next = scratch.local();
+            next.tets.clear();
+            next.tag.clear();
             for (std::size_t i = first; i < n; ++i) {
                 const Tet& t = ch.tets[i];
                 int32_t tag = ch.tag[i];
@@ -74,7 +74,10 @@ void cut_chunks(std::vector<TetChunk>& chunks, const int8_t* cls, const std::vec
                     next.tag.push_back(tag);
                 });
             }
-            ch = std::move(next);
+            ch.tets.resize(first);
+            ch.tag.resize(first);
+            ch.tets.insert(ch.tets.end(), next.tets.begin(), next.tets.end());
+            ch.tag.insert(ch.tag.end(), next.tag.begin(), next.tag.end());
         }
         if (progress) progress->advance();
     });

@@ -2,7 +2,10 @@
 // render data, default colours.
 #include "runtime/tet_model.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
 
 #include <cmath>
 
@@ -51,26 +54,46 @@ Box TetModel::bounds() const {
 }
 
 void TetModel::rebuild_adjacency() {
+    // Each face is matched at its smallest vertex: that vertex gathers the
+    // faces it owns from its incident tets, sorts them by the other two
+    // vertices and pairs equal ones. Every face slot is written by exactly
+    // one vertex, so this is parallel and deterministic.
     invalidate_index();
     const Topology& topo = topology();
     neighbors.assign(tets.size(), {kNoNeighbor, kNoNeighbor, kNoNeighbor, kNoNeighbor});
-    tbb::parallel_for(std::size_t(0), tets.size(), [&](std::size_t ti) {
-        const Tet& t = tets[ti];
-        for (int f = 0; f < 4; ++f) {
-            int32_t a = t[kTetFaces[f][0]], b = t[kTetFaces[f][1]], c = t[kTetFaces[f][2]];
-            // search around the face vertex with the fewest tets
-            int32_t s = a;
-            if (topo.end(b) - topo.begin(b) < topo.end(s) - topo.begin(s)) s = b;
-            if (topo.end(c) - topo.begin(c) < topo.end(s) - topo.begin(s)) s = c;
-            for (const int32_t* it = topo.begin(s); it != topo.end(s); ++it) {
-                int32_t o = *it;
-                if (o == static_cast<int32_t>(ti)) continue;
-                const Tet& u = tets[o];
-                int hits = 0;
-                for (int32_t x : u) hits += (x == a) + (x == b) + (x == c);
-                if (hits == 3) {
-                    neighbors[ti][f] = o;
-                    break;
+    struct Owned {
+        uint64_t key;  // the other two vertices
+        int32_t tet;
+        int32_t face;
+        bool operator<(const Owned& o) const { return key != o.key ? key < o.key : tet < o.tet; }
+    };
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, num_vertices(), 1024), [&](const tbb::blocked_range<int32_t>& r) {
+        std::vector<Owned> owned;
+        for (int32_t v = r.begin(); v != r.end(); ++v) {
+            owned.clear();
+            for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it) {
+                const Tet& t = tets[*it];
+                for (int f = 0; f < 4; ++f) {
+                    if (t[f] == v) continue;  // face f is opposite vertex f: it must contain v
+                    int32_t a = t[kTetFaces[f][0]], b = t[kTetFaces[f][1]], c = t[kTetFaces[f][2]];
+                    if (a < v || b < v || c < v) continue;
+                    int32_t o[2], k = 0;
+                    for (int32_t x : {a, b, c})
+                        if (x != v) o[k++] = x;
+                    int32_t u = std::min(o[0], o[1]), w = std::max(o[0], o[1]);
+                    owned.push_back({(static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(w), *it, f});
+                }
+            }
+            std::sort(owned.begin(), owned.end());
+            for (std::size_t i = 0; i + 1 < owned.size();) {
+                if (owned[i].key == owned[i + 1].key) {
+                    neighbors[owned[i].tet][owned[i].face] = owned[i + 1].tet;
+                    neighbors[owned[i + 1].tet][owned[i + 1].face] = owned[i].tet;
+                    std::size_t j = i + 2;  // a face in more than two tets stays unmatched beyond the first pair
+                    while (j < owned.size() && owned[j].key == owned[i].key) ++j;
+                    i = j;
+                } else {
+                    ++i;
                 }
             }
         }
@@ -79,16 +102,28 @@ void TetModel::rebuild_adjacency() {
 }
 
 void TetModel::rebuild_boundary() {
-    boundary.clear();
-    for (std::size_t t = 0; t < tets.size(); ++t)
-        for (int f = 0; f < 4; ++f)
-            if (neighbors[t][f] == kNoNeighbor) {
-                BoundaryTriangle b;
-                b.tet = static_cast<int32_t>(t);
-                b.face = f;
-                for (int k = 0; k < 3; ++k) b.v[k] = tets[t][kTetFaces[f][k]];
-                boundary.push_back(b);
-            }
+    // blocks counted in parallel, filled in order: same list for any thread count
+    const std::size_t block = 16384, nb = (tets.size() + block - 1) / block;
+    std::vector<std::size_t> start(nb + 1, 0);
+    tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+        std::size_t n = 0;
+        for (std::size_t t = b * block; t < std::min(tets.size(), (b + 1) * block); ++t)
+            for (int f = 0; f < 4; ++f) n += neighbors[t][f] == kNoNeighbor;
+        start[b + 1] = n;
+    });
+    for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+    boundary.assign(start[nb], BoundaryTriangle{});
+    tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+        std::size_t o = start[b];
+        for (std::size_t t = b * block; t < std::min(tets.size(), (b + 1) * block); ++t)
+            for (int f = 0; f < 4; ++f)
+                if (neighbors[t][f] == kNoNeighbor) {
+                    BoundaryTriangle& bt = boundary[o++];
+                    bt.tet = static_cast<int32_t>(t);
+                    bt.face = f;
+                    for (int k = 0; k < 3; ++k) bt.v[k] = tets[t][kTetFaces[f][k]];
+                }
+    });
     update_render_data();
     invalidate_geometry();
 }
@@ -129,18 +164,18 @@ void TetModel::update_render_data() {
 }
 
 void TetModel::set_default_colors() {
-    std::vector<Vec3> sum(positions.size(), Vec3{0, 0, 0});
-    std::vector<int32_t> cnt(positions.size(), 0);
-    for (std::size_t t = 0; t < tets.size(); ++t) {
-        MaterialId m = tet_material[t];
-        Vec3 c = (m >= 0 && m < materials.size()) ? materials[m].color : Vec3{0.8, 0.8, 0.8};
-        for (int32_t v : tets[t]) sum[v] += c, ++cnt[v];
-    }
+    const Topology& topo = topology();
     colors.resize(positions.size());
-    for (std::size_t v = 0; v < positions.size(); ++v) {
-        Vec3 c = cnt[v] ? sum[v] / cnt[v] : Vec3{0.8, 0.8, 0.8};
+    tbb::parallel_for(int32_t(0), num_vertices(), [&](int32_t v) {
+        Vec3 sum{0, 0, 0};
+        int n = 0;
+        for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it, ++n) {
+            MaterialId m = tet_material[*it];
+            sum += (m >= 0 && m < materials.size()) ? materials[m].color : Vec3{0.8, 0.8, 0.8};
+        }
+        Vec3 c = n ? sum / n : Vec3{0.8, 0.8, 0.8};
         colors[v] = {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z)};
-    }
+    });
 }
 
 void TetModel::ensure_tet_params() {
