@@ -4,7 +4,9 @@
 // same 3-voxel half width and meshToSignedDistanceField covering the same
 // grid, in the same program. Also checks that the two agree in the band.
 //
-// usage: bench_mesh_sdf_vdb [mesh.obj]   (default: the shared armadillo)
+// usage: bench_mesh_sdf_vdb [mesh.obj [resolution ...]]
+//        (default: the shared armadillo at 128 and 256; OpenVDB's whole-grid
+//        meshToSignedDistanceField only runs up to 128, it takes minutes at 256)
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
 
@@ -70,7 +72,10 @@ int main(int argc, char** argv) {
     for (const auto& v : mesh.vertices) points.emplace_back(float(v.x), float(v.y), float(v.z));
     for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
 
-    for (int res : {128, 256}) {
+    std::vector<int> resolutions;
+    for (int a = 2; a < argc; ++a) resolutions.push_back(std::atoi(argv[a]));
+    if (resolutions.empty()) resolutions = {128, 256};
+    for (int res : resolutions) {
         Grid g = Grid::covering(mesh.bounds(), res - 8);
         g = Grid::covering(mesh.bounds().grown(4 * g.h), res - 1);  // res vertices along the longest axis
         const double voxels = static_cast<double>(g.size());
@@ -89,14 +94,17 @@ int main(int argc, char** argv) {
         });
         // Bands wide enough to cover the whole grid (in voxels).
         const float cover = static_cast<float>(std::max({g.nx, g.ny, g.nz}));
-        double t_vdb_full = best_of(1, [&] {
-            vdb_full = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
-                *xform, points, tris, std::vector<openvdb::Vec4I>(), cover, cover);
-        });
+        double t_vdb_full = -1;
+        if (res <= 128)
+            t_vdb_full = best_of(1, [&] {
+                vdb_full = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
+                    *xform, points, tris, std::vector<openvdb::Vec4I>(), cover, cover);
+            });
 
-        // Agreement in the band (VDB stores world-space distances).
+        // Agreement in the band (VDB stores world-space distances). Where the
+        // signs differ, the winding number says who is right.
         double max_diff = 0;
-        std::size_t compared = 0;
+        std::size_t compared = 0, sign_differs = 0, winding_sides_with_strata = 0;
         auto acc = vdb_band->getConstAccessor();
         for (int k = 0; k < g.nz; ++k)
             for (int j = 0; j < g.ny; ++j)
@@ -105,8 +113,15 @@ int main(int argc, char** argv) {
                     if (std::fabs(ours) > 2.5 * g.h) continue;
                     openvdb::Coord c(i, j, k);
                     if (!acc.isValueOn(c)) continue;
-                    max_diff = std::max(max_diff, std::fabs(double(acc.getValue(c)) - ours));
+                    float theirs = acc.getValue(c);
                     ++compared;
+                    if ((ours < 0) != (theirs < 0) && std::fabs(ours) > 0.05 * g.h) {
+                        ++sign_differs;
+                        bool inside = std::fabs(field->winding_number(g.point(i, j, k))) > 0.5;
+                        winding_sides_with_strata += inside == (ours < 0);
+                        continue;
+                    }
+                    max_diff = std::max(max_diff, std::fabs(double(theirs) - ours));
                 }
 
         std::printf("strata  band 3 + fast marching, whole grid: %7.3f s  %7.1f M voxels/s\n", t_full,
@@ -115,12 +130,15 @@ int main(int argc, char** argv) {
                     voxels / t_band / 1e6);
         std::printf("openvdb meshToLevelSet, half width 3:       %7.3f s  %7.1f M voxels/s (%zu active)\n", t_vdb_band,
                     voxels / t_vdb_band / 1e6, static_cast<std::size_t>(vdb_band->activeVoxelCount()));
-        std::printf("openvdb meshToSignedDistanceField, whole:   %7.3f s  %7.1f M voxels/s\n", t_vdb_full,
-                    voxels / t_vdb_full / 1e6);
+        if (t_vdb_full > 0)
+            std::printf("openvdb meshToSignedDistanceField, whole:   %7.3f s  %7.1f M voxels/s\n", t_vdb_full,
+                        voxels / t_vdb_full / 1e6);
         std::printf("ratio   openvdb band / strata band:          %7.2f x\n", t_vdb_band / t_band);
         std::printf("ratio   openvdb band / strata whole grid:    %7.2f x\n", t_vdb_band / t_full);
-        std::printf("ratio   openvdb whole / strata whole grid:   %7.2f x\n", t_vdb_full / t_full);
-        std::printf("band agreement with openvdb: max |diff| = %.3g h over %zu voxels\n", max_diff / g.h, compared);
+        if (t_vdb_full > 0) std::printf("ratio   openvdb whole / strata whole grid:   %7.2f x\n", t_vdb_full / t_full);
+        std::printf("band agreement with openvdb: max |diff| = %.3g h over %zu voxels of equal sign;\n"
+                    "  signs differ at %zu voxels, where the winding number agrees with strata at %zu\n",
+                    max_diff / g.h, compared - sign_differs, sign_differs, winding_sides_with_strata);
     }
     return 0;
 }

@@ -3,9 +3,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 
+#include "runtime/band_sign_fill.h"
 #include "runtime/errors.h"
 #include "runtime/fast_marching.h"
 #include "runtime/mesh_distance.h"
@@ -135,7 +139,16 @@ double MeshField::eval(const Vec3& p) const {
 
 void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) const {
     const std::size_t n = grid.size();
+    static const bool timing = std::getenv("STRATA_MESH_TIMING") != nullptr;
+    auto t0 = std::chrono::steady_clock::now();
+    auto lap = [&](const char* what) {
+        if (!timing) return;
+        auto t1 = std::chrono::steady_clock::now();
+        std::fprintf(stderr, "  [mesh_sdf] %-12s %.3f s\n", what, std::chrono::duration<double>(t1 - t0).count());
+        t0 = t1;
+    };
     out.assign(n, kInf);
+    lap("assign");
     if (n == 0) return;
     const double h = grid.h;
     const double width = std::max(options_.exact_band_cells, 1.0) * h;  // >= h keeps the band closed
@@ -187,12 +200,27 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                 const bool planar_reject = dot(fn, fn) > 0.5;
                 const auto& r = range[t];
                 const int k0 = std::max(r[4], s * kSlab), k1 = std::min(r[5], s * kSlab + kSlab - 1);
+                // Along each lattice row the plane slab |n.(p - A)| <= width is
+                // an interval of i; only vertices in it can be within the band.
+                const double nxh = fn.x * h;
                 for (int k = k0; k <= k1; ++k)
                     for (int j = r[2]; j <= r[3]; ++j) {
                         const std::size_t row = grid.index(0, j, k);
-                        for (int i = r[0]; i <= r[1]; ++i) {
+                        int ia = r[0], ib = r[1];
+                        if (planar_reject) {
+                            const Vec3 p0 = grid.point(0, j, k);
+                            const double c0 = dot(p0 - A, fn);  // plane offset at i = 0
+                            if (std::fabs(nxh) > 1e-12 * h) {
+                                double lo = (-width - c0) / nxh, hi = (width - c0) / nxh;
+                                if (lo > hi) std::swap(lo, hi);
+                                ia = std::max(ia, static_cast<int>(std::ceil(lo - 1e-9)));
+                                ib = std::min(ib, static_cast<int>(std::floor(hi + 1e-9)));
+                            } else if (std::fabs(c0) > width) {
+                                continue;
+                            }
+                        }
+                        for (int i = ia; i <= ib; ++i) {
                             const Vec3 p = grid.point(i, j, k);
-                            if (planar_reject && std::fabs(dot(p - A, fn)) > width) continue;
                             const ClosestOnTriangle c = closest_on_triangle(p, A, B, C);
                             const Vec3 d = p - c.point;
                             const double dd = dot(d, d);
@@ -209,17 +237,34 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
         });
     }
 
+    lap("rasterise");
+    // The band: vertices whose exact distance is within the width (beyond
+    // it a value may come from a triangle that is not the nearest).
     std::vector<std::uint8_t> known(n, 0);
-    std::vector<std::size_t> band_index;
-    for (std::size_t i = 0; i < n; ++i) {
-        if (std::fabs(out[i]) <= fwidth) {
-            known[i] = 1;
-            band_index.push_back(i);
-        } else {
-            out[i] = kInf;
+    std::vector<std::vector<std::size_t>> plane_band(grid.nz);
+    std::vector<std::size_t> plane_count(grid.nz, 0);
+    tbb::parallel_for(0, grid.nz, [&](int k) {
+        const std::size_t first = grid.index(0, 0, k), last = first + static_cast<std::size_t>(grid.nx) * grid.ny;
+        std::size_t count = 0;
+        for (std::size_t i = first; i < last; ++i) {
+            if (std::fabs(out[i]) <= fwidth) {
+                known[i] = 1;
+                ++count;
+                if (winding_) plane_band[k].push_back(i);
+            } else {
+                out[i] = kInf;
+            }
         }
+        plane_count[k] = count;
+    });
+    std::size_t band_count = 0;
+    for (std::size_t c : plane_count) band_count += c;
+    std::vector<std::size_t> band_index;
+    if (winding_) {
+        band_index.reserve(band_count);
+        for (auto& b : plane_band) band_index.insert(band_index.end(), b.begin(), b.end());
     }
-    if (band_index.empty()) {
+    if (band_count == 0) {
         // The surface does not come near this grid: no band to march from.
         Field::sample(grid, band, out);
         return;
@@ -241,9 +286,16 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
     }
     const std::vector<std::uint8_t> band_mask = winding_ ? known : std::vector<std::uint8_t>{};
 
-    FastMarchingOptions fm;
-    if (std::isfinite(band) && band > 0) fm.limit = std::max(band, width + h);
-    fast_march(grid, out, known, fm);
+    lap("band/signs");
+    if (band <= width) {
+        // Nothing beyond the exact band is asked for: signs suffice there.
+        fill_signs_outside_band(grid, out, known, fwidth);
+    } else {
+        FastMarchingOptions fm;
+        if (std::isfinite(band)) fm.limit = band;
+        fast_march(grid, out, known, fm);
+    }
+    lap("fast_march");
 
     if (!winding_) return;
 

@@ -247,14 +247,16 @@ TEST(MeshSdf, LimitedBandClampsBeyond) {
     Grid g = grid_around(f->bounds(), 40, 8);
     std::vector<float> full, limited;
     f->sample(g, 1e30, full);
-    const double band = 5 * g.h;
-    f->sample(g, band, limited);
-    for (std::size_t i = 0; i < g.size(); ++i) {
-        if (std::fabs(full[i]) <= band) {
-            ASSERT_EQ(full[i], limited[i]);
-        } else {
-            ASSERT_GE(std::fabs(limited[i]), band * (1 - 1e-6));
-            ASSERT_EQ(full[i] < 0, limited[i] < 0);
+    // 2h: inside the exact band (signs only beyond); 5h: fast marching to the limit.
+    for (double band : {2 * g.h, 5 * g.h}) {
+        f->sample(g, band, limited);
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            if (std::fabs(full[i]) <= band) {
+                ASSERT_EQ(full[i], limited[i]) << band / g.h;
+            } else {
+                ASSERT_GE(std::fabs(limited[i]), band * (1 - 1e-6)) << band / g.h;
+                ASSERT_EQ(full[i] < 0, limited[i] < 0) << band / g.h;
+            }
         }
     }
 }
