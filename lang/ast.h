@@ -83,7 +83,7 @@ struct Comment {
 struct Script {
     const SourceFile* file = nullptr;
     std::vector<Statement> statements;
-    std::vector<Comment> comments;
+    std::vector<Comment> comments;  // in source order; comments inside C++ functions stay in their source
 };
 
 }  // namespace strata::lang

@@ -184,6 +184,19 @@ TEST(Lexer, CommentsAreCollectedWithRanges) {
     EXPECT_EQ(l.tokens[5].text, "candy.obj");  // the comment ends the word
 }
 
+TEST(Lexer, MultiLineCommentRange) {
+    Lexed l = lex("A /* one\n  two */ B");
+    ASSERT_EQ(l.comments.size(), 1u);
+    const SourceRange& r = l.comments[0].range;
+    EXPECT_EQ(r.line(), 1);
+    EXPECT_EQ(r.column(), 3);
+    EXPECT_EQ(r.end_line(), 2);
+    EXPECT_EQ(r.end_column(), 9);
+    ASSERT_EQ(l.tokens.size(), 2u);
+    EXPECT_EQ(l.tokens[1].range.line(), 2);
+    EXPECT_EQ(l.tokens[1].range.column(), 10);
+}
+
 TEST(Lexer, CommentsDoNotNestAndCrLfIsWhiteSpace) {
     Lexed l = lex("/* a /* b */ X\r\n// c\r\nY");
     ASSERT_EQ(l.tokens.size(), 2u);
