@@ -2,16 +2,20 @@
 // gmsh, tetgen; the .vtu round trip through read_model; atomic writes and
 // error messages.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <cstring>
 
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
+#include "runtime/model_info.h"
 #include "runtime/model_io.h"
+#include "runtime/render_png.h"
 #include "support/test_support.h"
 #include "tet_test_util.h"
 
@@ -379,6 +383,122 @@ TEST(ImportVtu, ErrorsNameThePath) {
         EXPECT_EQ(e.kind(), ErrorKind::BadInput);
         EXPECT_NE(std::string(e.what()).find("junk.vtu"), std::string::npos);
     }
+}
+
+
+TEST(ModelInfo, CountsVolumesAndJsonAgreeWithTheModel) {
+    const TetModel& m = sample_model();
+    ModelInfo info = model_info(m);
+    std::size_t total = 0;
+    auto vols = material_volumes(m);
+    for (int i = 0; i < 3; ++i) {
+        total += info.materials[i].tets;
+        EXPECT_NEAR(info.materials[i].volume, vols[i], 1e-9);
+        std::set<int32_t> vs;
+        for (int32_t t = 0; t < m.num_tets(); ++t)
+            if (m.tet_material[t] == i) vs.insert(m.tets[t].begin(), m.tets[t].end());
+        EXPECT_EQ(info.materials[i].vertices, vs.size());
+    }
+    EXPECT_EQ(total, static_cast<std::size_t>(m.num_tets()));
+    std::string text = model_info_text(m);
+    EXPECT_NE(text.find("conformity    conforming"), std::string::npos) << text;
+    EXPECT_NE(text.find("mantle"), std::string::npos);
+    if (!have_vtk()) return;  // the Debian python also has json: parse with it
+    fs::path dir = temp_dir("info");
+    write_file(dir / "info.json", model_info_json(m));
+    write_file(dir / "j.py", R"(
+import json
+d = json.load(open("info.json"))
+print("tets", d["tets"]); print("conforming", d["conforming"])
+print("names", *[x["name"] for x in d["materials"]])
+print("hist", sum(d["radius_ratio"]["histogram"]))
+print("dmin", d["dihedral_deg"]["min"])
+)");
+    RunResult r = run_command(python() + " j.py", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto v = parse_lines(r.out);
+    EXPECT_EQ(v["tets"].at(0), std::to_string(m.num_tets()));
+    EXPECT_EQ(v["conforming"].at(0), "True");
+    EXPECT_EQ(v["names"], (std::vector<std::string>{"crust", "mantle", "core"}));
+    EXPECT_EQ(v["hist"].at(0), std::to_string(m.num_tets()));
+    EXPECT_GT(std::stod(v["dmin"].at(0)), 0.0);
+}
+
+TetModel coloured_planet() {
+    MaterialTable t;
+    Material a;
+    a.name = "crust", a.color = {0.8, 0.25, 0.2}, t.add(a);
+    a.name = "mantle", a.color = {0.7, 0.4, 0.1}, t.add(a);
+    a.name = "core", a.color = {0.1, 0.9, 0.1}, t.add(a);
+    LatticeOptions o;
+    o.progress = false;
+    return mesh_lattice(nested_precedence(16), t, o);
+}
+
+std::size_t green_pixels(const std::vector<uint8_t>& rgb) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i + 2 < rgb.size(); i += 3)
+        n += rgb[i + 1] > 60 && rgb[i + 1] > 1.6 * rgb[i] && rgb[i + 1] > 1.6 * rgb[i + 2];
+    return n;
+}
+
+TEST(RenderPng, CutAwayShowsTheCoreAndThePngDecodes) {
+    TetModel m = coloured_planet();
+    RenderOptions o;
+    o.width = 160, o.height = 120;
+    std::vector<uint8_t> plain = render_rgb(m, o);
+    o.cut_away = true;
+    std::vector<uint8_t> cut = render_rgb(m, o);
+    EXPECT_EQ(green_pixels(plain), 0u);      // the core is hidden inside
+    EXPECT_GT(green_pixels(cut), 300u);      // and shows on the section
+    // the model covers the centre, the corners show the background
+    auto px = [&](const std::vector<uint8_t>& im, int x, int y) { return &im[(static_cast<std::size_t>(y) * 160 + x) * 3]; };
+    EXPECT_NE(std::memcmp(px(plain, 80, 60), px(plain, 0, 60), 3), 0);
+    EXPECT_EQ(std::memcmp(px(plain, 0, 0), px(cut, 0, 0), 3), 0);
+    // decode the file with zlib: chunk CRCs and pixels must match
+    fs::path p = temp_dir("png") / "cut.png";
+    render_png(m, p.string(), o);
+    std::string f = read_file(p);
+    ASSERT_EQ(f.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    std::size_t pos = 8;
+    std::string idat;
+    int w = 0, h = 0;
+    auto be32 = [&](std::size_t i) {
+        return (uint32_t(uint8_t(f[i])) << 24) | (uint32_t(uint8_t(f[i + 1])) << 16) | (uint32_t(uint8_t(f[i + 2])) << 8) |
+               uint32_t(uint8_t(f[i + 3]));
+    };
+    while (pos + 12 <= f.size()) {
+        uint32_t len = be32(pos);
+        std::string type = f.substr(pos + 4, 4);
+        uint32_t crc = crc32(0, reinterpret_cast<const Bytef*>(f.data() + pos + 4), len + 4);
+        EXPECT_EQ(crc, be32(pos + 8 + len)) << type;
+        if (type == "IHDR") w = static_cast<int>(be32(pos + 8)), h = static_cast<int>(be32(pos + 12));
+        if (type == "IDAT") idat += f.substr(pos + 8, len);
+        pos += 12 + len;
+    }
+    ASSERT_EQ(w, 160);
+    ASSERT_EQ(h, 120);
+    std::vector<uint8_t> raw(static_cast<std::size_t>(h) * (1 + 3 * w));
+    uLongf n = raw.size();
+    ASSERT_EQ(uncompress(raw.data(), &n, reinterpret_cast<const Bytef*>(idat.data()), idat.size()), Z_OK);
+    ASSERT_EQ(n, raw.size());
+    for (int y = 0; y < h; ++y) {
+        ASSERT_EQ(raw[static_cast<std::size_t>(y) * (1 + 3 * w)], 0);  // filter: none
+        ASSERT_EQ(std::memcmp(&raw[static_cast<std::size_t>(y) * (1 + 3 * w) + 1], &cut[static_cast<std::size_t>(y) * 3 * w], 3 * w), 0);
+    }
+}
+
+TEST(RenderPng, ErrorsNameThePath) {
+    try {
+        render_png(sample_model(), "/nonexistent-strata-dir/x.png");
+        FAIL();
+    } catch (const RuntimeError& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::CannotCreate);
+        EXPECT_NE(std::string(e.what()).find("/nonexistent-strata-dir/x.png"), std::string::npos);
+    }
+    RenderOptions o;
+    o.width = 0;
+    EXPECT_THROW(render_rgb(sample_model(), o), RuntimeError);
 }
 
 }  // namespace
