@@ -139,6 +139,7 @@ double MeshField::eval(const Vec3& p) const {
 
 void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) const {
     const std::size_t n = grid.size();
+    // STRATA_MESH_TIMING=1 prints the time of each stage (for bench/bench_mesh_sdf_vdb).
     static const bool timing = std::getenv("STRATA_MESH_TIMING") != nullptr;
     auto t0 = std::chrono::steady_clock::now();
     auto lap = [&](const char* what) {
@@ -200,24 +201,39 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                 const bool planar_reject = dot(fn, fn) > 0.5;
                 const auto& r = range[t];
                 const int k0 = std::max(r[4], s * kSlab), k1 = std::min(r[5], s * kSlab + kSlab - 1);
-                // Along each lattice row the plane slab |n.(p - A)| <= width is
-                // an interval of i; only vertices in it can be within the band.
-                const double nxh = fn.x * h;
+                // Along each lattice row, the vertices that can be within the
+                // band of the triangle form an interval of i: inside the slab
+                // |n.(p - A)| <= width and inside the three half-spaces
+                // m_e.(p - e0) >= -width bounding the triangle's prism
+                // (m_e the inward in-plane edge normals). Each constraint is
+                // linear in i.
+                Vec3 m[3];
+                const Vec3* corner[3] = {&A, &B, &C};
+                if (planar_reject)
+                    for (int e = 0; e < 3; ++e) m[e] = normalize(cross(fn, *corner[(e + 1) % 3] - *corner[e]));
                 for (int k = k0; k <= k1; ++k)
                     for (int j = r[2]; j <= r[3]; ++j) {
                         const std::size_t row = grid.index(0, j, k);
                         int ia = r[0], ib = r[1];
                         if (planar_reject) {
                             const Vec3 p0 = grid.point(0, j, k);
-                            const double c0 = dot(p0 - A, fn);  // plane offset at i = 0
-                            if (std::fabs(nxh) > 1e-12 * h) {
-                                double lo = (-width - c0) / nxh, hi = (width - c0) / nxh;
-                                if (lo > hi) std::swap(lo, hi);
-                                ia = std::max(ia, static_cast<int>(std::ceil(lo - 1e-9)));
-                                ib = std::min(ib, static_cast<int>(std::floor(hi + 1e-9)));
-                            } else if (std::fabs(c0) > width) {
-                                continue;
-                            }
+                            // Clip [ia, ib] to { i : lo <= slope * i + offset <= hi }.
+                            auto clip = [&](double slope, double offset, double lo, double hi) {
+                                if (std::fabs(slope) > 1e-12 * h) {
+                                    double a = (lo - offset) / slope, b = (hi - offset) / slope;
+                                    if (a > b) std::swap(a, b);
+                                    a = std::clamp(a, -1e9, 1e9);
+                                    b = std::clamp(b, -1e9, 1e9);
+                                    ia = std::max(ia, static_cast<int>(std::ceil(a - 1e-9)));
+                                    ib = std::min(ib, static_cast<int>(std::floor(b + 1e-9)));
+                                } else if (offset < lo || offset > hi) {
+                                    ib = ia - 1;
+                                }
+                            };
+                            clip(fn.x * h, dot(p0 - A, fn), -width, width);
+                            for (int e = 0; e < 3 && ia <= ib; ++e)
+                                clip(m[e].x * h, dot(p0 - *corner[e], m[e]), -width, 1e300);
+                            if (ia > ib) continue;
                         }
                         for (int i = ia; i <= ib; ++i) {
                             const Vec3 p = grid.point(i, j, k);
