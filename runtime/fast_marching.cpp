@@ -14,8 +14,10 @@
 // one is kept.
 //
 // Priority queue: a radix heap with lazy deletion (a decreased vertex is
-// pushed again; stale entries are skipped on pop). Ties are broken by vertex
-// index, so the result is deterministic. O(N log N).
+// pushed again; stale entries are skipped on pop). It pops in exactly the
+// order a binary heap would; ties are broken by vertex index, so the result
+// is deterministic. Each entry moves through at most 64 buckets, so a march
+// is O(N log C) (C the key range) with sequential memory access.
 //
 // On return: known[i] = 1 for every vertex given a value below the limit,
 // 0 for vertices clamped to +-limit (their sign comes from a flood fill of
@@ -107,24 +109,23 @@ private:
 // The march runs on its own copy of the values in a bricked layout: 4x4x4
 // blocks of vertices stored contiguously (a 4x4 slab of floats is one 64-byte
 // cache line), so a vertex's six neighbours and their neighbours mostly share
-// its cache lines instead of lying a whole z-plane apart. The "known" state
-// is a bit per vertex (2 MB at 256^3, so the checks stay in cache); a vertex
-// not known has a NaN value until the front reaches it (far), and a finite or
-// infinite value with its sign fixed once it is on the front (trial).
+// its cache lines instead of lying a whole z-plane apart. One ring of bricks
+// of padding around the lattice holds "ghost" vertices that look known with
+// value +inf, which no update can use, so neighbour steps need no bounds
+// checks and no lattice coordinates: the position inside a brick is in the
+// index's low bits. The "known" state is a bit per vertex (2 MB at 256^3, so
+// the checks stay in cache); a vertex not known has a NaN value until the
+// front reaches it (far), and a finite or infinite value with its sign fixed
+// once it is on the front (trial).
 class Marcher {
 public:
-    static constexpr int kB = 4;  // brick edge
+    static constexpr int kB = 4, kPad = 1;  // brick edge; padding in bricks
 
     Marcher(const Grid& g, const std::vector<float>& values, const std::vector<std::uint8_t>& known,
             const FastMarchingOptions& opt)
         : g_(g), opt_(opt) {
-        dims_[0] = g.nx;
-        dims_[1] = g.ny;
-        dims_[2] = g.nz;
-        for (int d = 0; d < 3; ++d) bricks_[d] = (dims_[d] + kB - 1) / kB;
-        in_[0] = 1;
-        in_[1] = kB;
-        in_[2] = kB * kB;
+        const int dims[3] = {g.nx, g.ny, g.nz};
+        for (int d = 0; d < 3; ++d) bricks_[d] = (dims[d] + kB - 1) / kB + 2 * kPad;
         across_[0] = kB * kB * kB;
         across_[1] = across_[0] * static_cast<std::size_t>(bricks_[0]);
         across_[2] = across_[1] * static_cast<std::size_t>(bricks_[1]);
@@ -132,16 +133,20 @@ public:
         if (padded > std::numeric_limits<std::uint32_t>::max())
             throw RuntimeError(ErrorKind::Resource, "fast marching: a grid of " + std::to_string(g.size()) +
                                                         " vertices is too large (at most about 2^32); lower --resolution");
-        v_.assign(padded, std::numeric_limits<float>::quiet_NaN());
-        bits_.assign((padded + 63) / 64, 0);
+        // Everything starts as a ghost; the lattice's own vertices are then set.
+        v_.assign(padded, std::numeric_limits<float>::infinity());
+        bits_.assign((padded + 63) / 64, ~std::uint64_t(0));
         if (opt.speed) speed_.assign(padded, 1.0f);
+        const float nan = std::numeric_limits<float>::quiet_NaN();
         for (int k = 0; k < g.nz; ++k)
             for (int j = 0; j < g.ny; ++j)
                 for (int i = 0; i < g.nx; ++i) {
                     std::size_t lin = g.index(i, j, k), b = brick_index(i, j, k);
                     if (known[lin] && !std::isnan(values[lin])) {
                         v_[b] = values[lin];
-                        set_known(b);
+                    } else {
+                        v_[b] = nan;
+                        clear_known(b);
                     }
                     if (opt.speed) speed_[b] = (*opt.speed)[lin];
                 }
@@ -153,12 +158,9 @@ public:
             for (int j = 0; j < g_.ny; ++j)
                 for (int i = 0; i < g_.nx; ++i) {
                     std::size_t b = brick_index(i, j, k);
-                    if (!is_known(b)) continue;
-                    const int c[3] = {i, j, k};
-                    visit_neighbours(b, c);
+                    if (is_known(b)) visit_neighbours(b);
                 }
         const double limit = opt_.limit;
-        int c[3];
         while (!heap_.empty()) {
             const std::uint64_t e = heap_.pop();
             std::size_t b = index_of(e);
@@ -167,8 +169,7 @@ public:
             if (is_known(b)) continue;
             if (key_of(e) > limit) break;
             set_known(b);
-            coords(b, c);
-            visit_neighbours(b, c);
+            visit_neighbours(b);
         }
     }
 
@@ -186,49 +187,42 @@ public:
 
 private:
     std::size_t brick_index(int i, int j, int k) const {
+        i += kPad * kB;
+        j += kPad * kB;
+        k += kPad * kB;
         std::size_t brick = (static_cast<std::size_t>(k / kB) * bricks_[1] + j / kB) * bricks_[0] + i / kB;
         return brick * across_[0] + static_cast<std::size_t>((k % kB) * kB * kB + (j % kB) * kB + i % kB);
     }
-    void coords(std::size_t b, int c[3]) const {
-        std::size_t brick = b / across_[0];
-        int local = static_cast<int>(b % across_[0]);
-        std::size_t row = brick / bricks_[0];
-        c[0] = static_cast<int>(brick % bricks_[0]) * kB + local % kB;
-        c[1] = static_cast<int>(row % bricks_[1]) * kB + (local / kB) % kB;
-        c[2] = static_cast<int>(row / bricks_[1]) * kB + local / (kB * kB);
-    }
-    // The vertex one step along axis d (dir = +-1) from b, whose coordinate
-    // along d is cd; the caller has checked the step stays in the lattice.
-    std::size_t step(std::size_t b, int cd, int d, int dir) const {
-        int l = cd % kB;
-        if (dir > 0) return l < kB - 1 ? b + in_[d] : b - (kB - 1) * in_[d] + across_[d];
-        return l > 0 ? b - in_[d] : b + (kB - 1) * in_[d] - across_[d];
+    // The vertex one step along axis d (dir = +-1) from b. Inside a brick the
+    // coordinate along d is bits [2d, 2d+1] of the index.
+    std::size_t step(std::size_t b, int d, int dir) const {
+        const int shift = 2 * d;
+        const std::size_t in = std::size_t(1) << shift;
+        const unsigned l = (b >> shift) & (kB - 1);
+        if (dir > 0) return l < kB - 1 ? b + in : b - (kB - 1) * in + across_[d];
+        return l > 0 ? b - in : b + (kB - 1) * in - across_[d];
     }
     bool is_known(std::size_t i) const { return (bits_[i >> 6] >> (i & 63)) & 1u; }
     void set_known(std::size_t i) { bits_[i >> 6] |= std::uint64_t(1) << (i & 63); }
+    void clear_known(std::size_t i) { bits_[i >> 6] &= ~(std::uint64_t(1) << (i & 63)); }
 
-    // Propagate from the newly known vertex b (at lattice coordinates c) to
-    // its neighbours that are not known yet.
-    void visit_neighbours(std::size_t b, const int c[3]) {
+    // Propagate from the newly known vertex b to its neighbours not known yet.
+    void visit_neighbours(std::size_t b) {
         const bool negative = std::signbit(v_[b]);
         for (int d = 0; d < 3; ++d) {
             for (int dir = -1; dir <= 1; dir += 2) {
-                int cn = c[d] + dir;
-                if (cn < 0 || cn >= dims_[d]) continue;
-                std::size_t j = step(b, c[d], d, dir);
-                if (is_known(j)) continue;
+                std::size_t j = step(b, d, dir);
+                if (is_known(j)) continue;  // also every ghost
                 if (std::isnan(v_[j])) {
                     // First contact fixes the sign.
                     v_[j] = negative ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
                 }
-                int cj[3] = {c[0], c[1], c[2]};
-                cj[d] = cn;
-                update(j, cj);
+                update(j);
             }
         }
     }
 
-    void update(std::size_t j, const int c[3]) {
+    void update(std::size_t j) {
         const bool negative = std::signbit(v_[j]);
         double a[3], a2[3];
         bool has2[3];
@@ -237,27 +231,23 @@ private:
             double best = std::numeric_limits<double>::infinity(), best2 = 0;
             bool best_has2 = false;
             for (int dir = -1; dir <= 1; dir += 2) {
-                int cn = c[d] + dir;
-                if (cn < 0 || cn >= dims_[d]) continue;
-                std::size_t n1 = step(j, c[d], d, dir);
+                std::size_t n1 = step(j, d, dir);
                 if (!is_known(n1)) continue;
                 float vn = v_[n1];
+                // Ghosts (+inf) fail one of these two tests.
                 if (vn != 0.0f && std::signbit(vn) != negative) continue;
                 double m = std::fabs(static_cast<double>(vn));
                 if (m >= best) continue;
                 best = m;
                 best_has2 = false;
-                int cn2 = cn + dir;
-                if (cn2 >= 0 && cn2 < dims_[d]) {
-                    std::size_t n2 = step(n1, cn, d, dir);
-                    if (is_known(n2)) {
-                        float vn2 = v_[n2];
-                        if (vn2 == 0.0f || std::signbit(vn2) == negative) {
-                            double m2 = std::fabs(static_cast<double>(vn2));
-                            if (m2 <= m) {
-                                best_has2 = true;
-                                best2 = m2;
-                            }
+                std::size_t n2 = step(n1, d, dir);
+                if (is_known(n2)) {
+                    float vn2 = v_[n2];
+                    if (vn2 == 0.0f || std::signbit(vn2) == negative) {
+                        double m2 = std::fabs(static_cast<double>(vn2));
+                        if (m2 <= m) {
+                            best_has2 = true;
+                            best2 = m2;
                         }
                     }
                 }
@@ -331,8 +321,8 @@ private:
 
     const Grid& g_;
     const FastMarchingOptions& opt_;
-    int dims_[3], bricks_[3];
-    std::size_t in_[3], across_[3];
+    int bricks_[3];
+    std::size_t across_[3];
     std::vector<float> v_, speed_;
     std::vector<std::uint64_t> bits_;
     RadixHeap heap_;

@@ -149,6 +149,42 @@ TEST(FastMarching, LimitClampsWithSign) {
             }
 }
 
+TEST(FastMarching, ThinLatticesAndBothSidesOfAPlane) {
+    // A single row: distance along it, exact.
+    Grid row;
+    row.nx = 50;
+    row.ny = row.nz = 1;
+    row.h = 0.1;
+    std::vector<float> v(row.size(), 0.f);
+    std::vector<std::uint8_t> known(row.size(), 0);
+    known[0] = 1;
+    fast_march(row, v, known);
+    for (int i = 0; i < row.nx; ++i) ASSERT_NEAR(v[i], i * 0.1, 1e-5);
+    // A slab 2 vertices thick, band on both sides of the plane z = 0.33:
+    // the inside (below) marches negative, the outside positive.
+    Grid g;
+    g.nx = 7;
+    g.ny = 2;
+    g.nz = 30;
+    g.h = 0.05;
+    g.origin = {0, 0, 0};
+    v.assign(g.size(), 0.f);
+    known.assign(g.size(), 0);
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                double d = g.point(i, j, k).z - 0.33;
+                if (std::fabs(d) <= g.h) {
+                    v[g.index(i, j, k)] = static_cast<float>(d);
+                    known[g.index(i, j, k)] = 1;
+                }
+            }
+    fast_march(g, v, known);
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) ASSERT_NEAR(v[g.index(i, j, k)], g.point(i, j, k).z - 0.33, 1e-5);
+}
+
 TEST(FastMarching, DeterministicAndRejectsMismatchedArrays) {
     Grid g = cube_grid(17, 1.0);
     std::vector<float> a, b;
