@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <vector>
 
 #include "runtime/fast_marching.h"
@@ -45,8 +46,11 @@ void run(int n) {
             ++band;
         }
     t0 = std::chrono::steady_clock::now();
+    std::clock_t c0 = std::clock();
     fast_march(g, v, known);
     double t_fm = seconds_since(t0);
+    // CPU time too: on a shared machine it is steadier than the wall clock.
+    double cpu_fm = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
 
     double max_err = 0, sum_err = 0;
     for (std::size_t i = 0; i < g.size(); ++i) {
@@ -54,10 +58,11 @@ void run(int n) {
         max_err = std::max(max_err, e);
         sum_err += e;
     }
-    double mvox = g.size() / t_fm / 1e6;
-    std::printf("%d^3: %zu vertices (band %zu)  fast marching %.3f s = %.2f Mvoxel/s   exact eval %.4f s   ratio fm/exact %.1fx"
-                "   max err %.3f h, mean err %.3f h\n",
-                n, g.size(), band, t_fm, mvox, t_exact, t_fm / t_exact, max_err / g.h, sum_err / g.size() / g.h);
+    std::printf("%d^3: %zu vertices (band %zu)\n  fast marching %.3f s wall (%.2f Mvoxel/s), %.3f s cpu (%.2f Mvoxel/cpu-s)\n"
+                "  exact sphere distance at every vertex %.4f s; ratio fast marching / exact %.1fx\n"
+                "  error vs exact: max %.3f h, mean %.4f h\n",
+                n, g.size(), band, t_fm, g.size() / t_fm / 1e6, cpu_fm, g.size() / cpu_fm / 1e6, t_exact, t_fm / t_exact,
+                max_err / g.h, sum_err / g.size() / g.h);
 }
 
 }  // namespace
