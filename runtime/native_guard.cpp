@@ -3,6 +3,7 @@
 #include <setjmp.h>
 #include <signal.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <mutex>
 
@@ -28,6 +29,8 @@ void on_fault(int sig, siginfo_t* info, void*) {
     if (info == nullptr || info->si_code <= 0) raise(sig);
 }
 
+std::atomic<bool> g_installed{false};
+
 void install_handler() {
     static std::once_flag once;
     std::call_once(once, [] {
@@ -36,6 +39,7 @@ void install_handler() {
         sa.sa_flags = SA_SIGINFO | SA_ONSTACK | SA_NODEFER;
         sigemptyset(&sa.sa_mask);
         for (int s : kSignals) sigaction(s, &sa, &g_previous[s]);
+        g_installed.store(true, std::memory_order_release);
     });
 }
 
@@ -72,12 +76,21 @@ private:
     void* memory_ = nullptr;
 };
 
+// The hot path reads only this trivially initialised flag; the AltStack
+// object (with its destructor) is created once per thread.
+thread_local bool t_has_alt_stack = false;
+
+void make_alt_stack() {
+    thread_local AltStack alt;
+    (void)alt;
+    t_has_alt_stack = true;
+}
+
 }  // namespace
 
 int run_guarded(void (*fn)(void*), void* data) {
-    install_handler();
-    thread_local AltStack alt;
-    (void)alt;
+    if (!g_installed.load(std::memory_order_acquire)) install_handler();
+    if (!t_has_alt_stack) make_alt_stack();
     sigjmp_buf jump;
     sigjmp_buf* volatile outer = t_jump;  // guards may nest (a guarded call calling back)
     if (sigsetjmp(jump, 0) != 0) {
