@@ -14,6 +14,7 @@
 #include "lang/parser.h"
 #include "runtime/grid.h"
 #include "runtime/material.h"
+#include "runtime/model_io.h"
 #include "runtime/native_header.h"
 #include "runtime/noise.h"
 #include "support/test_support.h"
@@ -488,6 +489,173 @@ float BALL(Vec3f &p) { return p.length() - 0.5f; }
                   "'BALL' is a scalar function 'float F(Vec3f &p, ...)', but a procedural substance "
                   "'Material* F(Vec3f &p, ...)' is needed here");
     }
+}
+
+// --- through the strata executable ------------------------------------------
+
+fs::path native_script(const std::string& name) { return fs::path(STRATA_SOURCE_DIR) / "scripts/native" / name; }
+
+// `strata ARGS` with its own module cache (XDG_CACHE_HOME) in `dir`.
+test::RunResult run_with_cache(const fs::path& dir, const std::string& args, const std::string& env = "") {
+    return test::run_command("XDG_CACHE_HOME='" + (dir / "cache").string() + "' " + env + " '" + STRATA_EXE + "' " + args,
+                             dir);
+}
+
+// Until the binding layer calls NativeBinder, `strata run` refuses script C++.
+#define SKIP_UNLESS_WIRED(result)                                                                  \
+    if ((result).err.find("compiling script C++ is not available yet") != std::string::npos)       \
+    GTEST_SKIP() << "the binding layer does not call NativeBinder yet: " << (result).err
+
+TEST(NativeCli, CheckReportsSignatureMisuseWithoutCompiling) {
+    fs::path dir = test::temp_dir("native-check");
+    test::write_file(dir / "sig.vol", R"(L = exterior_layer {
+  material = BALL
+  thickness = 0.1 }
+W = volume { distance_field = BALL { radios = 3 } layers = { L } }
+float BALL(Vec3f &p, float radius = 0.5) { return p.length() - radius; }
+float sphere(Vec3f &p) { return p.length() - 1; }
+)");
+    // A compiler that fails loudly: `check` must never run it.
+    auto r = run_with_cache(dir, "check sig.vol", "STRATA_CXX=/bin/false");
+    EXPECT_EQ(r.exit_code, 65);
+    EXPECT_EQ(r.err,
+              "sig.vol:6:7: error: C++ function 'sphere' has the name of a built-in\n"
+              "    float sphere(Vec3f &p) { return p.length() - 1; }\n"
+              "          ^~~~~~\n"
+              "sig.vol:2:14: error: wrong type for 'material' of 'exterior_layer': expected substance, got function\n"
+              "      material = BALL\n"
+              "                 ^~~~\n"
+              "sig.vol:4:38: error: unknown key 'radios' for 'BALL'\n"
+              "    W = volume { distance_field = BALL { radios = 3 } layers = { L } }\n"
+              "                                         ^~~~~~\n"
+              "sig.vol:4:38: note: did you mean 'radius'?\n"
+              "    W = volume { distance_field = BALL { radios = 3 } layers = { L } }\n"
+              "                                         ^~~~~~\n");
+    EXPECT_FALSE(fs::exists(dir / "cache" / "strata"));
+}
+
+// The stripes on the mesh: every tet the stripe layer gives CHOCOLATE lies in
+// a band of the function, to h/8 (the mesher subdivides along the
+// function's boundaries), and every band has such tets.
+TEST(NativeCli, StripedCandyRunsAndStripesFollowTheFunction) {
+    fs::path dir = test::temp_dir("native-run");
+    auto r = run_with_cache(dir, "run '" + native_script("striped_chocolate.vol").string() +
+                                     "' -o candy.vtu --resolution 24");
+    SKIP_UNLESS_WIRED(r);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    TetModel model = read_model((dir / "candy.vtu").string());
+    MaterialId choc = model.materials.find("CHOCOLATE");
+    ASSERT_NE(choc, kNoMaterial);
+    double h = 0;  // the lattice spacing: the largest x extent of a tet
+    for (int32_t t = 0; t < model.num_tets(); ++t) {
+        double lo = 1e9, hi = -1e9;
+        for (int k = 0; k < 4; ++k) {
+            double x = model.positions[model.tets[t][k]].x;
+            lo = std::min(lo, x);
+            hi = std::max(hi, x);
+        }
+        h = std::max(h, hi - lo);
+    }
+    ASSERT_GT(h, 0);
+    const double bands[5][2] = {{-0.9, -0.7}, {-0.5, -0.3}, {-0.1, 0.1}, {0.3, 0.5}, {0.7, 0.9}};
+    int in_band[5] = {0, 0, 0, 0, 0};
+    for (int32_t t = 0; t < model.num_tets(); ++t) {
+        if (model.tet_material[t] != choc) continue;
+        bool above = true;  // above the candy (its top is y = 0.4): the striped layer
+        for (int k = 0; k < 4; ++k) above = above && model.positions[model.tets[t][k]].y > 0.41;
+        if (!above) continue;
+        int band = -1;
+        for (int b = 0; b < 5 && band < 0; ++b) {
+            bool inside = true;
+            for (int k = 0; k < 4; ++k) {
+                double x = model.positions[model.tets[t][k]].x;
+                inside = inside && x >= bands[b][0] - h / 8 && x <= bands[b][1] + h / 8;
+            }
+            if (inside) band = b;
+        }
+        ASSERT_GE(band, 0) << "a chocolate tet of the striped layer outside every stripe, h = " << h;
+        ++in_band[band];
+    }
+    for (int b = 0; b < 5; ++b) EXPECT_GT(in_band[b], 0) << "band " << b;
+
+    // A second run compiles nothing.
+    auto again = run_with_cache(dir, "run -v '" + native_script("striped_chocolate.vol").string() +
+                                         "' -o candy2.vtu --resolution 24");
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_NE(again.err.find("strata: using cached native module " + (dir / "cache").string() + "/strata/native/"),
+              std::string::npos)
+        << again.err;
+    EXPECT_EQ(again.err.find("compiling"), std::string::npos) << again.err;
+}
+
+TEST(NativeCli, EveryNativeScriptRuns) {
+    for (const char* name : {"bumpy.vol", "diagonal.vol", "trunk.vol", "ground_plane.vol"}) {
+        fs::path dir = test::temp_dir("native-script");
+        auto r = run_with_cache(dir, "run '" + native_script(name).string() + "' -o out.vtu --resolution 16");
+        SKIP_UNLESS_WIRED(r);
+        EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
+        EXPECT_TRUE(fs::exists(dir / "out.vtu")) << name;
+    }
+}
+
+const char* kCliBall = R"(BALL_VOLUME = volume {
+  distance_field = BALL
+  layers = {
+    interior_layer {
+      material = STUFF
+      thickness = fill } } }
+STUFF = material { color = { 1 0 0 } }
+BOX_BOUNDS = box { size = { 2 2 2 } }
+)";
+
+TEST(NativeCli, CompileErrorExitsWith65AtTheScriptPosition) {
+    fs::path dir = test::temp_dir("native-cli-error");
+    test::write_file(dir / "ball.vol", std::string(kCliBall) + R"(float BALL(Vec3f &p) {
+  return p.length() - RADIUS; }
+void BALL_bounds(Vec3f &lo, Vec3f &hi) { lo = Vec3f(-1, -1, -1); hi = Vec3f(1, 1, 1); }
+)");
+    auto r = run_with_cache(dir, "run ball.vol -o ball.vtu --resolution 8");
+    SKIP_UNLESS_WIRED(r);
+    EXPECT_EQ(r.exit_code, 65) << r.err;
+    if (compiler_is_gcc())
+        EXPECT_EQ(r.err,
+                  "ball.vol:10:23: error: 'RADIUS' was not declared in this scope\n"
+                  "      return p.length() - RADIUS; }\n"
+                  "                          ^~~~~~\n");
+    EXPECT_FALSE(fs::exists(dir / "ball.vtu"));
+}
+
+TEST(NativeCli, CrashExitsWith70NamingTheFunctionAndWritesNothing) {
+    fs::path dir = test::temp_dir("native-cli-crash");
+    test::write_file(dir / "ball.vol", std::string(kCliBall) + R"(float BALL(Vec3f &p) {
+  volatile int *q = nullptr;
+  if (p.x() > 0.5f) return *q;
+  return p.length() - 0.8f; }
+void BALL_bounds(Vec3f &lo, Vec3f &hi) { lo = Vec3f(-1, -1, -1); hi = Vec3f(1, 1, 1); }
+)");
+    auto r = run_with_cache(dir, "run ball.vol -o ball.vtu --resolution 8");
+    SKIP_UNLESS_WIRED(r);
+    EXPECT_EQ(r.exit_code, 70) << r.err;
+    EXPECT_NE(r.err.find("C++ function 'BALL' crashed: segmentation fault (SIGSEGV) at p = ("), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("ball.vol:9:7"), std::string::npos) << r.err;  // where BALL is defined
+    EXPECT_FALSE(fs::exists(dir / "ball.vtu"));
+    for (auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find("ball.vtu"), std::string::npos) << e.path();
+}
+
+TEST(NativeCli, NoNativeRefusesTheScriptNamingTheFunction) {
+    fs::path dir = test::temp_dir("native-cli-nonative");
+    auto r = run_with_cache(dir, "run --no-native '" + native_script("striped_chocolate.vol").string() +
+                                     "' -o candy.vtu --resolution 8");
+    SKIP_UNLESS_WIRED(r);
+    EXPECT_EQ(r.exit_code, 65) << r.err;
+    EXPECT_NE(r.err.find("error: 'STRIPED_CHOCOLATE' is a C++ function of the script; --no-native does not compile "
+                         "C++ functions"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "candy.vtu"));
+    EXPECT_FALSE(fs::exists(dir / "cache" / "strata" / "native"));
 }
 
 }  // namespace
