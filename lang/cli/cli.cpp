@@ -20,11 +20,14 @@
 #include <vector>
 
 #include "lang/builtins.h"
+#include "lang/cli/bind_support.h"
 #include "lang/cli/realize.h"
 #include "lang/evaluator.h"
 #include "lang/parser.h"
 #include "lang/paths.h"
 #include "lang/reference_doc.h"
+#include "runtime/model_info.h"
+#include "runtime/model_io.h"
 
 namespace strata::cli {
 namespace {
@@ -49,6 +52,7 @@ const char* kMainHelp =
     "  run FILE...          evaluate scripts, build the model, run operations, write outputs\n"
     "  doc [NAME]           describe the built-ins (--markdown: the whole reference)\n"
     "  fmt FILE...          rewrite scripts in canonical form (--check: only test)\n"
+    "  info MODEL           counts, volumes, conformity and quality of a saved model\n"
     "\n"
     "options:\n"
     "  -h, --help           this help ('strata <command> --help' for a command)\n"
@@ -102,6 +106,13 @@ const char* kFmtHelp =
     "Rewrites each FILE in canonical form, keeping its comments.\n"
     "  --check              change nothing; exit 1 if a file is not in canonical form\n"
     "  --stdout             print the formatted text instead of rewriting the file\n";
+
+const char* kInfoHelp =
+    "usage: strata info MODEL [--json]\n"
+    "\n"
+    "Reads a saved model (.vtu) and reports tets and vertices per material, volume per\n"
+    "material, the bounding box, the conformity check, dihedral angles and radius ratios.\n"
+    "  --json               the same as one JSON object\n";
 
 // --- option scanning ---------------------------------------------------------
 struct OptionSpec {
@@ -520,11 +531,33 @@ int cmd_fmt(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     return result;
 }
 
+int cmd_info(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+    ParsedArgs a = scan(args, {{"--json", "", false}, {"--help", "-h", false}});
+    if (a.has("--help")) {
+        out << kInfoHelp;
+        return kOk;
+    }
+    if (a.positional.size() != 1) throw UsageError{"info: give exactly one MODEL file", ""};
+    const std::string& path = a.positional[0];
+    if (!fs::exists(path)) {
+        err << "strata: error: " << path << ": no such file\n";
+        return kNoInput;
+    }
+    try {
+        TetModel model = read_model(path);
+        out << (a.has("--json") ? model_info_json(model) : model_info_text(model));
+        return kOk;
+    } catch (const RuntimeError& e) {
+        err << "strata: error: " << e.what() << "\n";
+        return exit_code_for_kind(e.kind());
+    }
+}
+
 }  // namespace
 
 int run_command_line(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
     std::vector<std::string> args(argv + 1, argv + argc);
-    const std::vector<std::string> commands = {"check", "run", "doc", "fmt"};
+    const std::vector<std::string> commands = {"check", "run", "doc", "fmt", "info"};
     std::string command = args.empty() ? "" : args[0];
     try {
         if (command.empty()) throw UsageError{"no command given", ""};
@@ -541,6 +574,7 @@ int run_command_line(int argc, const char* const* argv, std::ostream& out, std::
         if (command == "run") return cmd_run(rest, out, err);
         if (command == "doc") return cmd_doc(rest, out, err);
         if (command == "fmt") return cmd_fmt(rest, out, err);
+        if (command == "info") return cmd_info(rest, out, err);
         std::string m = lang::closest_match(command, command[0] == '-' ? std::vector<std::string>{"--help", "--version"}
                                                                        : commands);
         throw UsageError{(command[0] == '-' ? "unknown option '" : "unknown command '") + command + "'",
