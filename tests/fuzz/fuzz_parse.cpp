@@ -18,11 +18,58 @@
 
 using namespace strata::lang;
 
+namespace {
+
+// Every range the parser produces lies inside its file, in order.
+void check_range(const SourceRange& r, const SourceFile& f) {
+    if (r.file != &f || r.begin > r.end || r.end > f.text().size()) __builtin_trap();
+}
+
+void check_value(const Value& v, const SourceFile& f) {
+    check_range(v.range, f);
+    for (const ValuePtr& item : v.items) {
+        if (!item) __builtin_trap();  // the tree never holds null values
+        check_value(*item, f);
+    }
+    for (const Argument& a : v.args) {
+        if (!a.value) __builtin_trap();
+        check_range(a.range, f);
+        check_range(a.key_range, f);
+        if (a.key_range.text() != a.key) __builtin_trap();
+        check_value(*a.value, f);
+    }
+}
+
+void check_tree(const Script& s, const SourceFile& f) {
+    for (const Statement& st : s.statements) {
+        check_range(st.range, f);
+        check_range(st.name_range, f);
+        if (st.name_range.text() != st.name) __builtin_trap();
+        if (st.kind == StatementKind::Assignment && !st.value) __builtin_trap();
+        if (st.value) check_value(*st.value, f);
+        for (const Argument& a : st.args) {
+            if (!a.value) __builtin_trap();
+            check_value(*a.value, f);
+        }
+        if (st.kind == StatementKind::CppFunction && (!st.cpp || st.cpp->range.text() != st.cpp->source))
+            __builtin_trap();
+    }
+    for (const Comment& c : s.comments) {
+        check_range(c.range, f);
+        if (c.range.text() != c.text) __builtin_trap();
+    }
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     std::string text(reinterpret_cast<const char*>(data), size);
     SourceFile file("fuzz.vol", text);
     DiagnosticEngine diags;
     Script script = parse_script(file, diags);
+    check_tree(script, file);
+    for (const Diagnostic& d : diags.diagnostics())
+        if (d.range.valid()) check_range(d.range, file);
     (void)diags.render_to_string(DiagnosticFormat::Text);
     (void)diags.render_to_string(DiagnosticFormat::Json);
 
