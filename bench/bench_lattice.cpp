@@ -16,6 +16,7 @@
 #include <CGAL/Mesh_criteria_3.h>
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/make_mesh_3.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <tbb/info.h>
 #include <unistd.h>
@@ -41,7 +42,7 @@ namespace {
 using namespace strata;
 
 struct Result {
-    double tets = 0, seconds = 0, peak_bytes = 0, base_bytes = 0, min_dihedral = 0, max_dihedral = 0;
+    double tets = 0, seconds = 0, cpu_seconds = 0, peak_bytes = 0, base_bytes = 0, min_dihedral = 0, max_dihedral = 0;
     double volume[3] = {0, 0, 0};
     char error[200] = {0};
 };
@@ -57,6 +58,12 @@ long status_kb(const char* key) {
 // Resets the peak to the current RSS (Linux >= 4.0), so VmHWM measures the phase.
 void reset_peak() {
     std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+double cpu_now() {
+    rusage u;
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 int label_of(double r) { return r < 0.5 ? 3 : (r < 0.8 ? 2 : (r < 1.0 ? 1 : 0)); }
@@ -119,8 +126,10 @@ Result run_lattice(int cells) {
     LatticeOptions o;
     o.progress = false;
     auto t0 = std::chrono::steady_clock::now();
+    double c0 = cpu_now();
     TetModel model = mesh_lattice(s, mt, o);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpu_seconds = cpu_now() - c0;
     r.peak_bytes = status_kb("VmHWM:") * 1024.0 - r.base_bytes;
     r.tets = model.num_tets();
     QualityStats q = measure_quality(model);
@@ -143,14 +152,17 @@ Result run_cgal(double cell_size) {
     r.base_bytes = status_kb("VmRSS:") * 1024.0;
     reset_peak();
     auto t0 = std::chrono::steady_clock::now();
+    double c0 = cpu_now();
     std::function<int(const K::Point_3&)> label = [](const K::Point_3& p) {
         return label_of(std::sqrt(CGAL::to_double(p.x() * p.x() + p.y() * p.y() + p.z() * p.z())));
     };
     Domain domain(label, K::Sphere_3(CGAL::ORIGIN, 1.2 * 1.2), 1e-6);
     Criteria criteria(params::facet_angle = 25, params::facet_size = cell_size, params::facet_distance = cell_size / 20,
                       params::cell_radius_edge_ratio = 3, params::cell_size = cell_size);
-    C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, params::no_perturb(), params::no_exude());
+    // CGAL's default pipeline: refinement, then sliver perturbation and exudation
+    C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpu_seconds = cpu_now() - c0;
     r.peak_bytes = status_kb("VmHWM:") * 1024.0 - r.base_bytes;
     r.tets = static_cast<double>(c3t3.number_of_cells_in_complex());
     double dmin = 1e9, dmax = -1e9;
@@ -177,9 +189,9 @@ void print(const char* name, const Result& r) {
     const double ball[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
     double err = 0;
     for (int i = 0; i < 3; ++i) err = std::max(err, std::abs(r.volume[i] - ball[i]) / ball[i]);
-    std::printf("%-8s %10.0f tets %8.2f s %10.0f tets/s  peak %7.1f MB (%6.1f B/tet)  dihedral %6.2f..%6.2f deg  "
+    std::printf("%-8s %10.0f tets %8.2f s (cpu %6.2f s) %10.0f tets/s  peak %7.1f MB (%6.1f B/tet)  dihedral %6.2f..%6.2f deg  "
                 "max volume error %.3f%%\n",
-                name, r.tets, r.seconds, r.tets / r.seconds, r.peak_bytes / 1e6, r.peak_bytes / std::max(1.0, r.tets),
+                name, r.tets, r.seconds, r.cpu_seconds, r.tets / r.seconds, r.peak_bytes / 1e6, r.peak_bytes / std::max(1.0, r.tets),
                 r.min_dihedral, r.max_dihedral, 100 * err);
 }
 
@@ -195,7 +207,8 @@ int main(int argc, char** argv) {
     Result b = in_child([&] { return run_cgal(cgal_size); });
     print("CGAL", b);
     if (a.seconds > 0 && b.seconds > 0 && !a.error[0] && !b.error[0])
-        std::printf("ratio    lattice/CGAL: %.1fx tets/s, %.2fx peak bytes per tet\n",
-                    (a.tets / a.seconds) / (b.tets / b.seconds), (a.peak_bytes / a.tets) / (b.peak_bytes / b.tets));
+        std::printf("ratio    lattice/CGAL: %.1fx tets/s (wall), %.1fx tets per cpu-second, %.2fx peak bytes per tet\n",
+                    (a.tets / a.seconds) / (b.tets / b.seconds), (a.tets / a.cpu_seconds) / (b.tets / b.cpu_seconds),
+                    (a.peak_bytes / a.tets) / (b.peak_bytes / b.tets));
     return (a.error[0] || b.error[0]) ? 1 : 0;
 }

@@ -73,6 +73,7 @@ struct VolumeInfo {
     int range_offset = 0;                           // global range ids
     std::vector<double> levels;                     // levels where the result changes, sorted
     std::vector<std::pair<double, double>> claims;  // value intervals giving a material, merged
+    double eps = 0;                                 // snapping distance of this volume's values
 };
 
 bool gives_material(const Substance& s) { return s.is_procedural() || s.material != kNoMaterial; }
@@ -129,7 +130,7 @@ private:
         }
         // All four on levels (a tet spanning a thin layer): the centroid is
         // strictly between them.
-        if (best <= eps_) x = 0.25 * (value(t[0], w) + value(t[1], w) + value(t[2], w) + value(t[3], w));
+        if (best <= vols_[w].eps) x = 0.25 * (value(t[0], w) + value(t[1], w) + value(t[2], w) + value(t[3], w));
         return range_of(w, x);
     }
 
@@ -150,7 +151,6 @@ private:
     Grid g_;
     int32_t G_ = 0;
     int nvol_ = 0;
-    double eps_ = 0;
     std::vector<VolumeInfo> vols_;
     std::vector<const LayerRange*> range_by_tag_;
     std::vector<Vec3> npos_;
@@ -191,6 +191,10 @@ void Mesher::setup_volumes() {
             }
             if (substance_key(w, below) != substance_key(w, above)) vi.levels.push_back(L);
         }
+        // Snap within snap * h, but never more than a quarter of the thinnest
+        // layer, so no layer can collapse onto one vertex.
+        vi.eps = opt_.snap * g_.h;
+        for (std::size_t i = 1; i < vi.levels.size(); ++i) vi.eps = std::min(vi.eps, 0.25 * (vi.levels[i] - vi.levels[i - 1]));
         for (std::size_t r = 0; r < rs.size(); ++r) {
             if (substance_key(w, static_cast<int>(r)) < 0) continue;
             if (!vi.claims.empty() && vi.claims.back().second >= rs[r].lo)
@@ -226,7 +230,7 @@ void Mesher::generate_lattice_tets() {
                         mn = std::min(mn, x), mx = std::max(mx, x);
                     }
                     for (double L : vols_[w].levels)
-                        if (L >= mn - eps_ && L <= mx + eps_) air = false;
+                        if (L >= mn - vols_[w].eps && L <= mx + vols_[w].eps) air = false;
                     if (air && substance_key(w, range_of(w, mn)) >= 0) air = false;
                 }
                 if (air) continue;
@@ -260,12 +264,13 @@ void Mesher::cut_level(int w, double level) {
     tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
         int8_t c;
         double x = value(v, w);
-        c = x < level - eps_ ? -1 : (x > level + eps_ ? 1 : 0);
+        const double eps = vols_[w].eps;
+        c = x < level - eps ? -1 : (x > level + eps ? 1 : 0);
         if (c != 0 && opt_.skip_claimed)
             for (int u = 0; u < w && c != 0; ++u) {
                 double y = value(v, u);
                 for (const auto& iv : vols_[u].claims)
-                    if (y > iv.first + eps_ && y < iv.second - eps_) c = 0;
+                    if (y > iv.first + vols_[u].eps && y < iv.second - vols_[u].eps) c = 0;
             }
         cls_[v] = c;
     });
@@ -471,7 +476,6 @@ TetModel Mesher::run(LatticeStats* stats) {
         throw RuntimeError(ErrorKind::Resource, "the lattice has " + std::to_string(g_.size()) +
                                                     " vertices, more than the mesher can index; lower the resolution");
     G_ = static_cast<int32_t>(g_.size());
-    eps_ = opt_.snap * g_.h;
     setup_volumes();
     std::size_t nlevels = 0;
     for (auto& v : vols_) nlevels += v.levels.size();

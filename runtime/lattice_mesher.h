@@ -16,7 +16,12 @@ namespace strata {
 
 struct LatticeOptions {
     // Field values within snap * h of a level count as on the level (the cut
-    // then passes through the vertex instead of making a sliver next to it).
+    // then passes through the vertex instead of making a sliver next to it),
+    // capped at a quarter of the volume's thinnest layer. Snapping moves
+    // interfaces by up to snap * h, an O(h) volume error, so the default is
+    // tiny and keeps the O(h^2) convergence; 0.1 raises the minimum dihedral
+    // angle about tenfold (nested spheres, 40 cells: 0.42 -> 4.4 degrees)
+    // at a cost in accuracy that no longer shrinks as h^2.
     double snap = 1e-3;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).

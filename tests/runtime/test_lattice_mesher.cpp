@@ -161,14 +161,19 @@ TEST(LatticeMesher, SkippingClaimedRegionsSavesTets) {
     EXPECT_EQ(material_volumes(a)[1], 0.0);
 }
 
-TEST(LatticeMesher, ThinLayerIsPresentAndClosed) {
+class ThinLayer : public ::testing::TestWithParam<double> {};
+
+TEST_P(ThinLayer, IsPresentAndClosed) {
+    // with any snapping (even half a cell, capped by the layer thickness)
     const int cells = 40;
     SampledScene s;
     s.grid = cube_grid(1.0, cells);
     const double h = s.grid.h, t = 0.3 * h, r = 0.8;
     s.volumes.push_back(sample(s.grid, "ball", sphere({0.013, -0.007, 0.003}, r),
                                {{-inf, -t, mat(1)}, {-t, 0.0, mat(0)}}));
-    TetModel m = mesh_lattice(s, table({"skin", "flesh"}), quiet());
+    LatticeOptions o = quiet();
+    o.snap = GetParam();
+    TetModel m = mesh_lattice(s, table({"skin", "flesh"}), o);
     EXPECT_EQ(conformity_problems(m), "");
     // the skin's own boundary is a closed 2-manifold: a shell with no holes
     EXPECT_EQ(conformity_problems(m, [&](int k) { return m.tet_material[k] == 0; }), "");
@@ -185,6 +190,8 @@ TEST(LatticeMesher, ThinLayerIsPresentAndClosed) {
                static_cast<long>(skin.triangles.size());
     EXPECT_EQ(chi, 4);
 }
+
+INSTANTIATE_TEST_SUITE_P(Snap, ThinLayer, ::testing::Values(1e-3, 0.5));
 
 TEST(LatticeMesher, ExteriorLayersAndNothingRanges) {
     // a ball of 0 with an exterior coat of 1 (0..0.2) and a 'nothing' gap
