@@ -270,4 +270,13 @@ BindError NativeBinder::located(const NativeCallError& e) const {
     return BindError(name_range(e.function()), "C++ function '" + e.function() + "' " + e.problem(), 70);
 }
 
+BindError NativeBinder::located(const lang::Program& program, const NativeCallError& e) {
+    lang::SourceRange at;
+    if (const lang::CppFunctionRef* ref = find_ref(program, e.function())) {
+        NativeFunctionSource s;
+        if (!source_of(*ref, &s, &at)) at = ref->range;
+    }
+    return BindError(at, "C++ function '" + e.function() + "' " + e.problem(), 70);
+}
+
 }  // namespace strata::cli

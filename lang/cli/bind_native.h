@@ -56,6 +56,9 @@ public:
     std::shared_ptr<const NativeCall> call(const lang::DValue& v, NativeKind expected);
 
     BindError located(const NativeCallError& e) const;
+    // The same without a binder (after the run's objects are gone): exit 70,
+    // at the function's name in `program`.
+    static BindError located(const lang::Program& program, const NativeCallError& e);
 
     // The loaded module (nullptr before the first use).
     const NativeModule* module() const { return module_.get(); }

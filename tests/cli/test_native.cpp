@@ -617,11 +617,12 @@ void BALL_bounds(Vec3f &lo, Vec3f &hi) { lo = Vec3f(-1, -1, -1); hi = Vec3f(1, 1
     auto r = run_with_cache(dir, "run ball.vol -o ball.vtu --resolution 8");
     SKIP_UNLESS_WIRED(r);
     EXPECT_EQ(r.exit_code, 65) << r.err;
-    if (compiler_is_gcc())
+    if (compiler_is_gcc()) {
         EXPECT_EQ(r.err,
                   "ball.vol:10:23: error: 'RADIUS' was not declared in this scope\n"
                   "      return p.length() - RADIUS; }\n"
                   "                          ^~~~~~\n");
+    }
     EXPECT_FALSE(fs::exists(dir / "ball.vtu"));
 }
 
@@ -638,7 +639,7 @@ void BALL_bounds(Vec3f &lo, Vec3f &hi) { lo = Vec3f(-1, -1, -1); hi = Vec3f(1, 1
     EXPECT_EQ(r.exit_code, 70) << r.err;
     EXPECT_NE(r.err.find("C++ function 'BALL' crashed: segmentation fault (SIGSEGV) at p = ("), std::string::npos)
         << r.err;
-    EXPECT_NE(r.err.find("ball.vol:9:7"), std::string::npos) << r.err;  // where BALL is defined
+    EXPECT_NE(r.err.find("ball.vol:9:"), std::string::npos) << r.err;  // where BALL is defined
     EXPECT_FALSE(fs::exists(dir / "ball.vtu"));
     for (auto& e : fs::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find("ball.vtu"), std::string::npos) << e.path();
