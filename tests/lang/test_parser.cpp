@@ -389,6 +389,14 @@ TEST(ParserRecovery, MissingBraceFoundByIndentation) {
     EXPECT_EQ(p->diags.diagnostics()[0].range.line(), 2);
 }
 
+TEST(ParserRecovery, UnclosedBlockBeforeACppFunction) {
+    auto p = parse_text("A = volume {\n  x = 1\nMaterial* F(Vec3f &p) { return 0; }\nB = 2\n");
+    EXPECT_EQ(p->diags.error_count(), 1) << p->errors();
+    ASSERT_EQ(p->script.statements.size(), 3u);
+    EXPECT_EQ(p->script.statements[1].kind, StatementKind::CppFunction);
+    EXPECT_EQ(p->script.statements[2].name, "B");
+}
+
 TEST(ParserRecovery, UnclosedCppBodyResumesAtNextStatement) {
     auto p = parse_text(
         "float F(Vec3f &p) {\n"
