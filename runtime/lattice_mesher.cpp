@@ -65,11 +65,14 @@ struct CubeSplit {
 };
 const CubeSplit kCube;
 
+constexpr double kMinT = 1e-4;              // crossings stay this far (edge fraction) from vertices
 constexpr int32_t kNonF = INT32_MIN;       // vertex not touching the procedural region
 constexpr int32_t kCrossF = INT32_MIN + 1;  // vertex on a procedural material boundary
 
 struct VolumeInfo {
     const SampledVolume* sv = nullptr;
+    const float* samples = nullptr;                 // sv->values, or `clamped`
+    std::vector<float> clamped;                     // copy with non-finite / huge values limited
     int range_offset = 0;                           // global range ids
     std::vector<double> levels;                     // levels where the result changes, sorted
     std::vector<std::pair<double, double>> claims;  // value intervals giving a material, merged
@@ -88,7 +91,7 @@ public:
 private:
     // --- vertex data ------------------------------------------------------
     double value(int32_t v, int w) const {
-        return v < G_ ? static_cast<double>(vols_[w].sv->values[static_cast<std::size_t>(v)])
+        return v < G_ ? static_cast<double>(vols_[w].samples[static_cast<std::size_t>(v)])
                       : nval_[static_cast<std::size_t>(v - G_) * nvol_ + w];
     }
     Vec3 position(int32_t v) const {
@@ -172,6 +175,32 @@ void Mesher::setup_volumes() {
             throw RuntimeError(ErrorKind::BadInput, "volume '" + vi.sv->name + "' has " +
                                                         std::to_string(vi.sv->values.size()) + " samples, the lattice has " +
                                                         std::to_string(g_.size()) + " vertices");
+        vi.samples = vi.sv->values.data();
+        {
+            // Samplers may leave +-inf (or huge values) beyond their band. The
+            // linear interpolant needs finite values: limit them to the levels
+            // +- the lattice diagonal, which keeps every crossing where it was
+            // to within the band and off the vertices.
+            double lo = INFINITY, hi = -INFINITY;
+            for (const auto& r : vi.sv->ranges) {
+                if (std::isfinite(r.lo)) lo = std::min(lo, r.lo), hi = std::max(hi, r.lo);
+                if (std::isfinite(r.hi)) lo = std::min(lo, r.hi), hi = std::max(hi, r.hi);
+            }
+            if (!std::isfinite(lo)) lo = hi = 0;
+            double diag = length(g_.bounds().size()) + g_.h;
+            float fmin = static_cast<float>(lo - diag), fmax = static_cast<float>(hi + diag);
+            bool need = false;
+            for (float x : vi.sv->values)
+                if (!(x >= fmin && x <= fmax)) need = true;
+            if (need) {
+                vi.clamped.resize(vi.sv->values.size());
+                for (std::size_t i = 0; i < vi.clamped.size(); ++i) {
+                    float x = vi.sv->values[i];
+                    vi.clamped[i] = std::isnan(x) ? fmax : std::clamp(x, fmin, fmax);
+                }
+                vi.samples = vi.clamped.data();
+            }
+        }
         vi.range_offset = offset;
         const auto& rs = vi.sv->ranges;
         for (const auto& r : rs) range_by_tag_.push_back(&r);
@@ -279,7 +308,10 @@ void Mesher::cut_level(int w, double level) {
     add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
         int32_t a = detail::key_lo(key), b = detail::key_hi(key);
         double va = value(a, w), vb = value(b, w);
-        double t = std::clamp((level - va) / (vb - va), 0.0, 1.0);
+        // Kept off the endpoints even for huge or infinite samples (a far-field
+        // value of 1e30 would otherwise put the crossing on a vertex).
+        double t = (level - va) / (vb - va);
+        t = (t >= kMinT) ? std::min(t, 1.0 - kMinT) : kMinT;
         Vec3 pa = position(a), pb = position(b);
         p = pa + (pb - pa) * t;
         for (int u = 0; u < nvol_; ++u) {

@@ -162,7 +162,8 @@ std::vector<int32_t> TetModel::cut_at_level(std::vector<double>& values, double 
     values.resize(first + keys.size());
     for (std::size_t r = 0; r < keys.size(); ++r) {
         int32_t a = detail::key_lo(keys[r]), b = detail::key_hi(keys[r]);
-        double t = std::clamp((level - values[a]) / (values[b] - values[a]), 0.0, 1.0);
+        double t = (level - values[a]) / (values[b] - values[a]);
+        t = (t >= 1e-4) ? std::min(t, 1.0 - 1e-4) : 1e-4;  // off the vertices, even for huge values
         positions[first + r] = positions[a] + (positions[b] - positions[a]) * t;
         for (int i = 0; i < 3; ++i)
             colors[first + r][i] = static_cast<float>(colors[a][i] + (colors[b][i] - colors[a][i]) * t);

@@ -501,5 +501,25 @@ TEST(RenderPng, ErrorsNameThePath) {
     EXPECT_THROW(render_rgb(sample_model(), o), RuntimeError);
 }
 
+
+TEST(ExportEmpty, EmptyModelWritesEveryFormatAndReadsBack) {
+    TetModel m;
+    m.materials = table({"only"});
+    fs::path dir = temp_dir("empty");
+    for (const char* f : {"e.vtu", "e.msh", "e.mesh", "e.node", "e.obj", "e.ply"}) write_model(m, (dir / f).string());
+    render_png(m, (dir / "e.png").string());
+    TetModel r = read_model((dir / "e.vtu").string());
+    EXPECT_EQ(r.num_tets(), 0);
+    EXPECT_EQ(r.materials.size(), 1);
+    EXPECT_NE(model_info_text(m).find("tets          0"), std::string::npos);
+    if (have_vtk()) {
+        write_file(dir / "check.py", kVtkScript);
+        RunResult v = run_command(python() + " -c \"import vtk; r=vtk.vtkXMLUnstructuredGridReader(); r.SetFileName('e.vtu'); "
+                                             "r.Update(); print(r.GetOutput().GetNumberOfCells())\"", dir);
+        EXPECT_EQ(v.exit_code, 0) << v.err;
+        EXPECT_EQ(v.out, "0\n");
+    }
+}
+
 }  // namespace
 }  // namespace strata

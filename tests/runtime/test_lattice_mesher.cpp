@@ -284,5 +284,20 @@ TEST(LatticeMesher, EmptySceneAndMismatchedSamples) {
     }
 }
 
+
+TEST(LatticeMesher, InfiniteFarFieldSamplesStillGiveAProperMesh) {
+    // samplers may leave +-inf beyond their narrow band
+    SampledScene s;
+    s.grid = cube_grid(1.0, 20);
+    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.6), {{-inf, 0.0, mat(0)}, {0.0, 0.1, mat(1)}}));
+    for (float& v : s.volumes[0].values)
+        if (v > 0.04f) v = INFINITY;
+        else if (v < -0.2f) v = -INFINITY;
+    TetModel m = mesh_lattice(s, table({"in", "coat"}), quiet());
+    EXPECT_EQ(conformity_problems(m), "");
+    EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
+    for (const Vec3& p : m.positions) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+}
+
 }  // namespace
 }  // namespace strata
