@@ -2,10 +2,13 @@
 // bound by key with C++ defaults, located compile errors, the module cache,
 // crash reporting, --no-native, and the scripts in scripts/native/.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -205,6 +208,22 @@ TEST(NativeFunctions, RowSamplingEqualsPointEvaluation) {
                 ASSERT_EQ(v[g.index(i, j, k)], static_cast<float>(big->eval(g.point(i, j, k))));
 }
 
+TEST(NativeFunctions, SamplingIsTheSameForAnyThreadCount) {
+    auto b = bind_script("turb.vol", R"(T = TURB
+float TURB(Vec3f &p) { return p.length() - 0.5f - 0.1f * turbulence(p * 3.0f, 5); }
+)");
+    ASSERT_FALSE(b->diags.has_errors()) << b->diags.render_to_string();
+    FieldPtr t = b->binder->scalar_field(b->global("T"));
+    Grid g = Grid::covering(Box{{-1, -1, -1}, {1, 1, 1}}, 40);
+    std::vector<float> one, many;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        t->sample(g, 1.0, one);
+    }
+    t->sample(g, 1.0, many);
+    EXPECT_EQ(one, many);
+}
+
 TEST(NativeFunctions, NoiseAndTurbulenceAreTheRuntimes) {
     auto b = bind_script("noise.vol", R"(N = NOISY
 T = TURB
@@ -257,6 +276,64 @@ void BALL_bounds(Vec3f &lo, Vec3f &hi, float radius = 0.5) {
     ASSERT_TRUE(box.finite());
     EXPECT_NEAR(box.lo.x, -0.3, 1e-6);
     EXPECT_NEAR(box.hi.z, 0.3, 1e-6);
+}
+
+// Every C++ function of the repository's scripts compiles as written; the
+// ones that need the tool API (Model, Particle) wait for it.
+TEST(NativeFunctions, EveryScriptFunctionInTheRepositoryCompiles) {
+    // One translation unit holds one definition of a name: functions go into
+    // batches, a name defined differently by two scripts into another batch;
+    // the same definition in several scripts is compiled once.
+    std::vector<std::vector<NativeFunctionSource>> batches;
+    std::set<std::pair<std::string, std::string>> compiled;
+    std::vector<std::string> tools;
+    std::vector<std::unique_ptr<lang::SourceFile>> files;
+    for (const char* folder : {"scripts/paper", "scripts/native"}) {
+        for (const auto& entry : fs::directory_iterator(fs::path(STRATA_SOURCE_DIR) / folder)) {
+            if (entry.path().extension() != ".vol") continue;
+            files.push_back(std::make_unique<lang::SourceFile>(entry.path().string(), test::read_file(entry.path())));
+            lang::DiagnosticEngine diags;
+            lang::Script script = lang::parse_script(*files.back(), diags);
+            ASSERT_FALSE(diags.has_errors()) << diags.render_to_string();
+            for (const lang::Statement& st : script.statements) {
+                if (st.kind != lang::StatementKind::CppFunction || !st.cpp) continue;
+                const lang::CppFunction& f = *st.cpp;
+                if (!compiled.insert({f.name, std::string(f.range.text())}).second) continue;
+                NativeFunctionSource src;
+                src.name = f.name;
+                src.return_type = f.return_type;
+                src.file = files.back()->path();
+                src.line = f.range.line();
+                src.column = f.range.column();
+                src.source = std::string(f.range.text());
+                for (const lang::CppParam& p : f.params) src.params.push_back({p.type, p.name, p.default_text, 0, 0});
+                if (needs_tool_api(src)) tools.push_back(f.name);
+                std::size_t b = 0;
+                while (b < batches.size() && std::any_of(batches[b].begin(), batches[b].end(),
+                                                         [&](const NativeFunctionSource& x) { return x.name == f.name; }))
+                    ++b;
+                if (b == batches.size()) batches.emplace_back();
+                batches[b].push_back(std::move(src));
+            }
+        }
+    }
+    NativeBuildOptions build;
+    build.cache_dir = shared_cache();
+    std::set<std::string> loaded, excluded;
+    for (const auto& batch : batches) {
+        std::shared_ptr<NativeModule> m;
+        try {
+            m = NativeModule::build(batch, build);
+        } catch (const NativeCompileError& e) {
+            FAIL() << e.output();
+        }
+        for (const NativeFunction& f : m->functions()) loaded.insert(f.name);
+        excluded.insert(m->excluded().begin(), m->excluded().end());
+    }
+    for (const char* name : {"STRIPED_CHOCOLATE", "DIAGONAL", "TRUNK", "BRICK_PAVING", "BUMPY", "GROUND_PLANE"})
+        EXPECT_TRUE(loaded.count(name)) << name;
+    EXPECT_EQ(excluded, std::set<std::string>(tools.begin(), tools.end()));
+    for (const char* name : {"HAMMER", "POLISH", "WASH", "REMOVE_DIRT", "CLINGING"}) EXPECT_TRUE(excluded.count(name)) << name;
 }
 
 // --- the cache -------------------------------------------------------------
