@@ -44,8 +44,7 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
     validate_mesh(mesh_, name_);
     MeshTopology topo = build_topology(mesh_);
     defects_ = analyze_defects(mesh_, topo);
-    if (options_.check_self_intersections && defects_.closed_manifold())
-        defects_.self_intersecting_pairs = count_self_intersections(mesh_);
+    if (options_.check_self_intersections) defects_.self_intersecting_pairs = count_self_intersections(mesh_);
 
     switch (options_.inside) {
         case MeshFieldOptions::Inside::Automatic: winding_ = !defects_.closed_manifold(); break;
@@ -97,9 +96,66 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
             defect_edges_.push_back(a);
             defect_edges_.push_back(b);
         }
+        // Each connected chain of such edges (a hole's rim) spans a virtual
+        // cap where w crosses 1/2 away from the surface; the cap stays near
+        // the rim, within about half the rim's extent of its box.
+        std::vector<int> parent(mesh_.vertices.size());
+        for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = static_cast<int>(v);
+        auto find = [&](int x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        for (auto [a, b] : edges) {
+            int ra = find(a), rb = find(b);
+            if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+        }
+        std::vector<int> component(mesh_.vertices.size(), -1);
+        for (auto [a, b] : edges)
+            for (int v : {a, b}) {
+                int r = find(v);
+                if (component[r] < 0) {
+                    component[r] = static_cast<int>(cap_boxes_.size());
+                    cap_boxes_.emplace_back();
+                }
+                cap_boxes_[component[r]].extend(mesh_.vertices[v]);
+            }
+        for (Box& b : cap_boxes_) b = b.grown(0.5 * length(b.size()));
     }
+    // A manifold, consistently oriented surface whose only defect is holes
+    // has valid pseudo-normal signs away from the holes: the winding number
+    // is then only needed near the hole rims (a large saving in the band).
+    local_signs_ = winding_ && defects_.nonmanifold_edges == 0 && defects_.nonmanifold_vertices == 0 &&
+                   defects_.inconsistent_edges == 0 && defects_.degenerate_faces == 0 &&
+                   defects_.self_intersecting_pairs == 0;
     distance_ = std::make_unique<MeshDistance>(mesh_);
     if (winding_) winding();
+    if (local_signs_ && orientation_from_winding() < 0) {
+        // Inward-facing open surface: flip it so pseudo-normals point out
+        // (the winding-number test uses |w| and is unaffected).
+        mesh_.flip_orientation();
+        for (auto& n : face_normal_) n = -n;
+        for (auto& n : vertex_normal_) n = -n;
+        for (auto& e : edge_normal_)
+            for (auto& n : e) n = -n;
+    }
+}
+
+double MeshField::orientation_from_winding() const {
+    // Crossing the surface along its normal, w drops by one if the normals
+    // point out (w ~ 1 behind the surface, ~0 in front) and rises if not.
+    const WindingNumber& wn = winding();
+    const std::size_t nt = mesh_.triangles.size();
+    const std::size_t step = std::max<std::size_t>(1, nt / 64);
+    double sum = 0;
+    for (std::size_t t = 0; t < nt; t += step) {
+        const auto& tri = mesh_.triangles[t];
+        if (repeated_index(tri)) continue;
+        const Vec3 &a = mesh_.vertices[tri[0]], &b = mesh_.vertices[tri[1]], &c = mesh_.vertices[tri[2]];
+        const double area = 0.5 * length(cross(b - a, c - a));
+        const Vec3 centre = (a + b + c) / 3.0, offset = face_normal_[t] * (0.05 * std::sqrt(area));
+        sum += wn(centre - offset) - wn(centre + offset);
+    }
+    return sum;
 }
 
 MeshField::~MeshField() = default;
@@ -244,7 +300,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                             const float dist = static_cast<float>(std::sqrt(dd));
                             float& slot = out[row + i];
                             if (!(dist < std::fabs(slot))) continue;
-                            slot = winding_ ? dist
+                            slot = (winding_ && !local_signs_) ? dist
                                             : static_cast<float>(pseudo_normal_sign(p, c.point, t, static_cast<int>(c.feature))) * dist;
                         }
                     }
@@ -293,11 +349,60 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
         int i = static_cast<int>(rest - static_cast<std::size_t>(j) * grid.nx);
         return grid.point(i, j, k);
     };
+    // Coarse cells (stride s) near holes and non-manifold edges, for the
+    // winding-number passes below.
+    constexpr int s = 4;
+    auto cells = [](int m) { return std::max(1, (m - 1 + s - 1) / s); };
+    const int cx = cells(grid.nx), cy = cells(grid.ny), cz = cells(grid.nz);
+    const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
+    auto cell_index = [&](int a, int b, int c) { return (static_cast<std::size_t>(c) * cy + b) * cx + a; };
+    auto cell_of = [&](std::size_t idx) {
+        const std::size_t layer = static_cast<std::size_t>(grid.nx) * grid.ny;
+        int k = static_cast<int>(idx / layer);
+        std::size_t rest = idx - static_cast<std::size_t>(k) * layer;
+        int j = static_cast<int>(rest / grid.nx);
+        int i = static_cast<int>(rest - static_cast<std::size_t>(j) * grid.nx);
+        return cell_index(std::min(i / s, cx - 1), std::min(j / s, cy - 1), std::min(k / s, cz - 1));
+    };
+    auto near_defects = [&](double reach) {
+        std::vector<std::uint8_t> mask(ncells, 0);
+        auto crange = [&](double lo, double hi, double o, int m, int& c0, int& c1) {
+            c0 = std::max(0, static_cast<int>(std::floor(std::max(-1e9, (lo - o) / (s * h)))));
+            c1 = std::min(m - 1, static_cast<int>(std::floor(std::min(1e9, (hi - o) / (s * h)))));
+            return c0 <= c1;
+        };
+        for (std::size_t e = 0; e + 1 < defect_edges_.size(); e += 2) {
+            Box b;
+            b.extend(mesh_.vertices[defect_edges_[e]]);
+            b.extend(mesh_.vertices[defect_edges_[e + 1]]);
+            b = b.grown(reach);
+            int a0, a1, b0, b1, c0, c1;
+            if (!crange(b.lo.x, b.hi.x, grid.origin.x, cx, a0, a1) ||
+                !crange(b.lo.y, b.hi.y, grid.origin.y, cy, b0, b1) ||
+                !crange(b.lo.z, b.hi.z, grid.origin.z, cz, c0, c1))
+                continue;
+            for (int c = c0; c <= c1; ++c)
+                for (int bb = b0; bb <= b1; ++bb)
+                    for (int a = a0; a <= a1; ++a) mask[cell_index(a, bb, c)] = 1;
+        }
+        return mask;
+    };
     if (winding_) {
+        // With local signs, only band vertices near a rim need the winding
+        // number; within a few band widths of it w drifts from the local side.
         const WindingNumber& wn = winding();
+        std::vector<std::uint8_t> near_rim;
+        if (local_signs_) {
+            near_rim = near_defects(6 * width);
+            std::vector<std::size_t> keep;
+            for (std::size_t idx : band_index)
+                if (near_rim[cell_of(idx)]) keep.push_back(idx);
+            band_index.swap(keep);
+        }
         tbb::parallel_for(std::size_t{0}, band_index.size(), [&](std::size_t b) {
             const std::size_t idx = band_index[b];
-            if (std::fabs(wn(point_of(idx))) > 0.5) out[idx] = -out[idx];
+            const float mag = std::fabs(out[idx]);
+            out[idx] = std::fabs(wn(point_of(idx))) > 0.5 ? -mag : mag;
         });
     }
     const std::vector<std::uint8_t> band_mask = winding_ ? known : std::vector<std::uint8_t>{};
@@ -316,43 +421,24 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
     if (!winding_) return;
 
     // Fast marching gives each far vertex the sign of the band it came from.
-    // Across a hole the band has a gap, so signs are re-derived from the
-    // winding number: on a coarse lattice (stride s), copied into coarse
-    // cells that hold no band and agree at all corners, evaluated directly
-    // at the fine vertices of cells that disagree (a hole's virtual cap
-    // passes through) or lie near a hole or non-manifold edge.
+    // Across a hole the band has a gap, so near the hole's virtual cap that
+    // sign can be wrong; there signs are re-derived from the winding number,
+    // per coarse cell (stride s) of the cap region: copied from the corners
+    // where the cell holds no band and the corners agree, evaluated at every
+    // vertex where they disagree (the cap passes through) or the cell is
+    // next to a rim. Elsewhere the nearest band is on the right side.
     const WindingNumber& wn = winding();
-    constexpr int s = 4;
-    auto cells = [](int m) { return std::max(1, (m - 1 + s - 1) / s); };
-    const int cx = cells(grid.nx), cy = cells(grid.ny), cz = cells(grid.nz);
     auto coarse_index = [&](int a, int b, int c) {
         return (static_cast<std::size_t>(c) * (cy + 1) + b) * (cx + 1) + a;
     };
-    std::vector<std::int8_t> coarse_inside(static_cast<std::size_t>(cx + 1) * (cy + 1) * (cz + 1));
-    tbb::parallel_for(0, cz + 1, [&](int c) {
-        for (int b = 0; b <= cy; ++b)
-            for (int a = 0; a <= cx; ++a) {
-                int i = std::min(a * s, grid.nx - 1), j = std::min(b * s, grid.ny - 1), k = std::min(c * s, grid.nz - 1);
-                std::size_t f = grid.index(i, j, k);
-                bool inside = (band_mask[f] && out[f] != 0) ? out[f] < 0 : std::fabs(wn(grid.point(i, j, k))) > 0.5;
-                coarse_inside[coarse_index(a, b, c)] = inside ? 1 : 0;
-            }
-    });
-    const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
-    auto cell_index = [&](int a, int b, int c) { return (static_cast<std::size_t>(c) * cy + b) * cx + a; };
-    // 0: copy corner sign, 1: keep the marched sign, 2: evaluate directly.
-    std::vector<std::uint8_t> action(ncells, 0);
-    std::vector<std::int8_t> cell_sign(ncells, 0);
-    std::vector<std::uint8_t> near_defect(ncells, 0);
-    const double reach = width + s * h * std::sqrt(3.0);
-    for (std::size_t e = 0; e + 1 < defect_edges_.size(); e += 2) {
-        Box b;
-        b.extend(mesh_.vertices[defect_edges_[e]]);
-        b.extend(mesh_.vertices[defect_edges_[e + 1]]);
-        b = b.grown(reach);
+    // Coarse cells that meet a cap region (grown by a cell diagonal and the band).
+    const double margin = width + s * h * std::sqrt(3.0);
+    std::vector<std::uint8_t> in_cap(ncells, 0);
+    for (const Box& cap : cap_boxes_) {
+        Box b = cap.grown(margin);
         auto crange = [&](double lo, double hi, double o, int m, int& c0, int& c1) {
-            c0 = std::max(0, static_cast<int>(std::floor((lo - o) / (s * h))));
-            c1 = std::min(m - 1, static_cast<int>(std::floor((hi - o) / (s * h))));
+            c0 = std::max(0, static_cast<int>(std::floor(std::max(-1e9, (lo - o) / (s * h)))));
+            c1 = std::min(m - 1, static_cast<int>(std::floor(std::min(1e9, (hi - o) / (s * h)))));
             return c0 <= c1;
         };
         int a0, a1, b0, b1, c0, c1;
@@ -361,11 +447,36 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
             continue;
         for (int c = c0; c <= c1; ++c)
             for (int bb = b0; bb <= b1; ++bb)
-                for (int a = a0; a <= a1; ++a) near_defect[cell_index(a, bb, c)] = 1;
+                for (int a = a0; a <= a1; ++a) in_cap[cell_index(a, bb, c)] = 1;
     }
+    // The winding number at the corners of those cells (band corners keep their sign).
+    std::vector<std::int8_t> coarse_inside(static_cast<std::size_t>(cx + 1) * (cy + 1) * (cz + 1), -1);
+    tbb::parallel_for(0, cz + 1, [&](int c) {
+        for (int b = 0; b <= cy; ++b)
+            for (int a = 0; a <= cx; ++a) {
+                bool needed = false;
+                for (int corner = 0; corner < 8 && !needed; ++corner) {
+                    int ca = a - (corner & 1), cb = b - ((corner >> 1) & 1), cc = c - ((corner >> 2) & 1);
+                    needed = ca >= 0 && cb >= 0 && cc >= 0 && ca < cx && cb < cy && cc < cz && in_cap[cell_index(ca, cb, cc)];
+                }
+                if (!needed) continue;
+                int i = std::min(a * s, grid.nx - 1), j = std::min(b * s, grid.ny - 1), k = std::min(c * s, grid.nz - 1);
+                std::size_t f = grid.index(i, j, k);
+                bool inside = (band_mask[f] && out[f] != 0) ? out[f] < 0 : std::fabs(wn(grid.point(i, j, k))) > 0.5;
+                coarse_inside[coarse_index(a, b, c)] = inside ? 1 : 0;
+            }
+    });
+    // Per cell: 0 copy the corners' common sign (no band inside, corners
+    // agree), 1 keep the marched sign (away from every cap), 2 evaluate w at
+    // each vertex (a cap or the surface passes through, near a rim).
+    std::vector<std::uint8_t> action(ncells, 1);
+    std::vector<std::int8_t> cell_sign(ncells, 0);
+    const std::vector<std::uint8_t> near_rim = near_defects(margin);
     tbb::parallel_for(0, cz, [&](int c) {
         for (int b = 0; b < cy; ++b)
             for (int a = 0; a < cx; ++a) {
+                const std::size_t ci = cell_index(a, b, c);
+                if (!in_cap[ci]) continue;
                 int sum = 0;
                 for (int corner = 0; corner < 8; ++corner)
                     sum += coarse_inside[coarse_index(a + (corner & 1), b + ((corner >> 1) & 1), c + ((corner >> 2) & 1))];
@@ -378,15 +489,12 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                                 has_band = true;
                                 break;
                             }
-                const std::size_t ci = cell_index(a, b, c);
                 if (!has_band && agree) {
                     action[ci] = 0;
                     cell_sign[ci] = sum == 8 ? -1 : 1;
-                } else if (!has_band || near_defect[ci]) {
+                } else if (!has_band || near_rim[ci]) {
                     action[ci] = 2;
-                } else {
-                    action[ci] = 1;
-                }
+                }  // else: the surface passes through, away from a rim: the band separates
             }
     });
     tbb::parallel_for(0, grid.nz, [&](int k) {
@@ -406,6 +514,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
             }
         }
     });
+    lap("far signs");
 }
 
 std::shared_ptr<const MeshField> make_mesh_field(TriangleMesh mesh, const std::string& name,

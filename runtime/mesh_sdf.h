@@ -58,18 +58,21 @@ private:
     // Sign (+1 outside, -1 inside) of p whose closest point lies on `feature` of triangle t.
     double pseudo_normal_sign(const Vec3& p, const Vec3& closest, int t, int feature) const;
     const WindingNumber& winding() const;
+    // > 0 if the normals point out of the region the winding number calls inside.
+    double orientation_from_winding() const;
 
     TriangleMesh mesh_;
     std::string name_;
     MeshFieldOptions options_;
     MeshDefects defects_;
     bool winding_ = false;
+    bool local_signs_ = false;  // winding mode, but pseudo-normal signs are valid away from holes
     Box bounds_;
     std::vector<Vec3> face_normal_;                  // unit
     std::vector<Vec3> vertex_normal_;                // angle-weighted pseudo-normals
     std::vector<std::array<Vec3, 3>> edge_normal_;   // per triangle corner edge
     std::vector<int> defect_edges_;                  // pairs of vertex indices: holes / non-manifold edges
-    std::vector<int> defect_triangles_;              // self-intersecting triangles
+    std::vector<Box> cap_boxes_;                     // where holes' virtual caps may lie
     std::unique_ptr<MeshDistance> distance_;
     mutable std::unique_ptr<WindingNumber> winding_number_;
     mutable std::once_flag winding_once_;

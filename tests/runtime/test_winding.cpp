@@ -3,6 +3,8 @@
 // and self-intersecting meshes against closed references.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
@@ -143,6 +145,58 @@ TEST(WindingNumber, PunchedSphereAgreesWithTheWholeSphere) {
     // And the analytic sign straight above the hole, inside and outside.
     EXPECT_LT(open->eval({0, 0.8, 0}), 0);
     EXPECT_GT(open->eval({0, 1.2, 0}), 0);
+}
+
+// Brute-force generalized winding number: the solid angle of each triangle
+// by L'Huilier's theorem on the spherical triangle its corners project to.
+double brute_winding(const TriangleMesh& m, const Vec3& q) {
+    double sum = 0;
+    for (const auto& t : m.triangles) {
+        Vec3 a = normalize(m.vertices[t[0]] - q), b = normalize(m.vertices[t[1]] - q), c = normalize(m.vertices[t[2]] - q);
+        auto arc = [](const Vec3& u, const Vec3& v) { return std::acos(std::clamp(dot(u, v), -1.0, 1.0)); };
+        double x = arc(b, c), y = arc(c, a), z = arc(a, b), sp = 0.5 * (x + y + z);
+        double e = 4 * std::atan(std::sqrt(std::max(0.0, std::tan(sp / 2) * std::tan((sp - x) / 2) *
+                                                           std::tan((sp - y) / 2) * std::tan((sp - z) / 2))));
+        sum += dot(a, cross(b, c)) >= 0 ? e : -e;
+    }
+    return sum / (4 * kPi);
+}
+
+TEST(WindingNumber, WideHoleSignsFollowTheWindingNumberEverywhere) {
+    STRATA_SKIP_WITHOUT(path, "meshes/sphere.obj");
+    TriangleMesh bowl = read_mesh(path.string());
+    // Cut the sphere open above y = 0.3: a hole about 1.9 across, so fast
+    // marching alone would carry the inside sign out through it.
+    std::vector<std::array<int, 3>> kept;
+    for (const auto& t : bowl.triangles) {
+        bool top = false;
+        for (int v : t) top = top || bowl.vertices[v].y > 0.3;
+        if (!top) kept.push_back(t);
+    }
+    bowl.triangles = kept;
+    MeshFieldOptions quiet;
+    quiet.warn = false;
+    auto f = make_mesh_field(bowl, "bowl.obj", quiet);
+    ASSERT_TRUE(f->uses_winding_numbers());
+    Grid g;
+    g.nx = g.ny = g.nz = 33;
+    g.h = 3.2 / 32;
+    g.origin = {-1.6, -1.6, -1.6};
+    std::vector<float> v;
+    f->sample(g, 1e30, v);
+    std::size_t checked = 0, wrong = 0;
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                float value = v[g.index(i, j, k)];
+                if (std::fabs(value) <= 2 * g.h) continue;
+                double w = brute_winding(bowl, g.point(i, j, k));
+                if (std::fabs(std::fabs(w) - 0.5) < 0.05) continue;  // on the virtual cap
+                ++checked;
+                wrong += (std::fabs(w) > 0.5) != (value < 0);
+            }
+    EXPECT_GT(checked, g.size() / 2);
+    EXPECT_EQ(wrong, 0u) << "of " << checked;
 }
 
 TEST(WindingNumber, SelfIntersectingHumanGetsASaneSign) {
