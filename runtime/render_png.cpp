@@ -12,6 +12,7 @@
 #include "runtime/atomic_output.h"
 #include "runtime/errors.h"
 #include "runtime/png_encode.h"
+#include "runtime/tet_index.h"
 
 namespace strata {
 namespace {
@@ -183,12 +184,34 @@ std::vector<uint8_t> render_rgb(const TetModel& m, const RenderOptions& o) {
     Vec3 cn = normalize(o.cut_normal), cq = o.cut_at_centre ? centre : o.cut_point;
     if (length(cn) == 0) cn = normalize(d * std::cos(55 * M_PI / 180) + cam.right * std::sin(55 * M_PI / 180));
     bool cut = o.cut_away;
+    // A vertex on a material interface has one colour for both sides, which
+    // would blur the interface over a row of triangles. Each corner instead
+    // takes its tet's material colour plus the vertex colour's departure from
+    // its default (the mean of the incident materials): crisp materials, and
+    // colours painted onto vertices by operators still show.
+    auto material_color = [&](int32_t t) {
+        MaterialId mi = m.tet_material[t];
+        return (mi >= 0 && mi < m.materials.size()) ? m.materials[mi].color : Vec3{0.8, 0.8, 0.8};
+    };
+    std::vector<Vec3> paint(m.positions.size(), Vec3{0, 0, 0});
+    if (m.colors.size() == m.positions.size() && !m.boundary.empty()) {
+        const TetModel::Topology& topo = m.topology();
+        for (const BoundaryTriangle& b : m.boundary)
+            for (int32_t v : b.v) {
+                Vec3 mean{0, 0, 0};
+                int n = 0;
+                for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it, ++n) mean += material_color(*it);
+                if (n) paint[v] = to_vec(m.colors[v]) - mean / n;
+            }
+    }
     for (const BoundaryTriangle& b : m.boundary) {
         std::vector<Vtx> poly(3);
+        Vec3 base = material_color(b.tet);
         for (int k = 0; k < 3; ++k) {
             int32_t v = b.v[k];
-            poly[k] = {m.positions[v], to_vec(b.normal[k], 0),
-                       v < static_cast<int32_t>(m.colors.size()) ? to_vec(m.colors[v]) : Vec3{0.8, 0.8, 0.8}};
+            Vec3 c = base + paint[v];
+            c = {std::clamp(c.x, 0.0, 1.0), std::clamp(c.y, 0.0, 1.0), std::clamp(c.z, 0.0, 1.0)};
+            poly[k] = {m.positions[v], to_vec(b.normal[k], 0), c};
         }
         if (cut) poly = clip(poly, cq, cn);
         for (std::size_t k = 1; k + 1 < poly.size(); ++k) r.triangle(poly[0], poly[k], poly[k + 1]);

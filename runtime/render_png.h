@@ -1,5 +1,6 @@
 // A small software renderer for the README picture and quick looks: the
-// visible boundary with a z-buffer, Lambert shading of the vertex colours,
+// visible boundary with a z-buffer, Lambert shading of the vertex colours
+// (over each tet's material colour, so interfaces stay crisp),
 // a background gradient, and an optional cut-away that clips the model with
 // a plane and paints the interior materials on the cross-section (with the
 // tets' edges drawn there).
