@@ -45,6 +45,15 @@ lang::SourceRange range_at(const lang::SourceFile& file, int line, int column) {
     return r;
 }
 
+// " (strata/script.h)" for a note about the API header, whose lines mean
+// nothing to the script's author; other files are left unnamed.
+std::string in_header(const std::string& file) {
+    const std::string tail = "strata/script.h";
+    if (file.size() >= tail.size() && file.compare(file.size() - tail.size(), tail.size(), tail) == 0)
+        return " (" + tail + ")";
+    return "";
+}
+
 }  // namespace
 
 std::vector<CompilerMessage> parse_compiler_output(const std::string& output) {
@@ -113,7 +122,7 @@ int report_compiler_output(const std::string& output, const CompilerSources& sou
             if (in_script)
                 current->notes.push_back({r, msg.text});
             else if (!generated)
-                current->notes.push_back({lang::SourceRange{}, msg.text});
+                current->notes.push_back({lang::SourceRange{}, msg.text + in_header(msg.file)});
             else
                 continue;
             ++notes;
