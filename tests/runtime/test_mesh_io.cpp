@@ -151,6 +151,20 @@ TEST(MeshIo, ReadsObjTetrahedronAndQuadCube) {
     expect_unit_cube(read_mesh(write(dir, "cube.obj", kCubeObj).string()));
 }
 
+TEST(MeshIo, ReadsObjVertexColours) {
+    auto dir = test::temp_dir("mesh_io_objc");
+    std::string obj =
+        "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 0 0 1 0.5 0.5 0.5\n"
+        "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    TriangleMesh m = read_mesh(write(dir, "coloured.obj", obj).string());
+    expect_tetrahedron(m);
+    ASSERT_TRUE(m.has_colors());
+    EXPECT_NEAR(m.colors[0].x, 1.0, 1e-6);
+    EXPECT_NEAR(m.colors[1].y, 1.0, 1e-6);
+    EXPECT_NEAR(m.colors[3].z, 0.5, 1e-6);
+    EXPECT_FALSE(read_mesh(write(dir, "plain.obj", kTetraObj).string()).has_colors());
+}
+
 TEST(MeshIo, ReadsOff) {
     auto dir = test::temp_dir("mesh_io_off");
     std::string off = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";

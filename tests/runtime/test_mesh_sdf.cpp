@@ -239,6 +239,25 @@ TEST(MeshSdf, SamplingIsIndependentOfThreadCount) {
         f->sample(g, 1e30, two);
     }
     EXPECT_TRUE(one == two);
+
+    // The winding-number path too: a sphere with a hole.
+    STRATA_SKIP_WITHOUT(sphere, "meshes/sphere.obj");
+    TriangleMesh open = read_mesh(sphere.string());
+    open.triangles.resize(open.triangles.size() - 40);
+    MeshFieldOptions quiet;
+    quiet.warn = false;
+    auto w = make_mesh_field(open, "open", quiet);
+    ASSERT_TRUE(w->uses_winding_numbers());
+    Grid gs = grid_around(w->bounds(), 40, 4);
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        w->sample(gs, 1e30, one);
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        w->sample(gs, 1e30, two);
+    }
+    EXPECT_TRUE(one == two);
 }
 
 TEST(MeshSdf, LimitedBandClampsBeyond) {
