@@ -6,8 +6,11 @@
 // pseudo-normal of the closest feature (Baerentzen & Aanaes 2005) when the
 // mesh is a closed, consistently oriented 2-manifold without self-
 // intersections, and from the generalized winding number (|w| > 1/2 is
-// inside) otherwise. Fast marching then carries the distance out to the
-// rest of the grid (as far as `band`).
+// inside) otherwise, with a warning naming the defects. (A manifold,
+// consistently oriented mesh whose only defect is holes keeps pseudo-normal
+// signs away from the hole rims and uses w near them.) Fast marching then
+// carries the distance out as far as `band` (beyond the exact band); near a
+// hole's virtual cap the far signs are re-derived from w.
 //
 // eval(): the exact signed distance at one point (CGAL AABB tree + the same
 // sign test), for point queries and tests.
