@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "lang/builtins.h"
+#include "lang/cli/bind_native.h"
 #include "lang/cli/bind_support.h"
 #include "runtime/convex_hull.h"
 #include "runtime/extrude2d.h"
@@ -45,18 +46,17 @@ std::vector<const DValue*> numbered(const Node& n, const std::string& stem) {
 
 bool lang_is_builtin(const Node& node) { return lang::find_builtin(node.builtin) != nullptr; }
 
-[[noreturn]] void native_not_available(const DValue& value, const std::string& name) {
-    throw BindError(value.range, "'" + name + "' is a script C++ function; compiling script C++ is not available yet",
-                    70, "use a built-in field or substance instead (see 'strata doc')");
+[[noreturn]] void not_native(const DValue& value, const std::string& name) {
+    throw BindError(value.range, "'" + name + "' is not a built-in nor a script C++ function", 70);
 }
 
 }  // namespace
 
 FieldPtr FieldBinder::field(const DValue& value, const Node& owner) {
-    if (auto* ref = std::get_if<lang::CppFunctionRef>(&value.data)) native_not_available(value, ref->name);
-    const Node& node = require_node(value, "distance field");
-    if (!lang_is_builtin(node)) native_not_available(value, node.builtin);
     (void)owner;
+    if (native_ && native_->is_native(value)) return native_->scalar_field(value);
+    const Node& node = require_node(value, "distance field");
+    if (!lang_is_builtin(node)) not_native(value, node.builtin);
     auto it = cache_.find(&node);
     if (it != cache_.end()) return it->second;
     FieldPtr f = guarded(node.range, [&] { return build(node); });
@@ -117,7 +117,7 @@ FieldPtr FieldBinder::build(const Node& n) {
 
 FieldPtr FieldBinder::speed(const DValue& value, const Node& owner, const FieldPtr& base) {
     (void)base;  // painted velocities will read the base mesh's vertex attributes
-    if (auto* ref = std::get_if<lang::CppFunctionRef>(&value.data)) native_not_available(value, ref->name);
+    if (native_ && native_->is_native(value)) return native_->scalar_field(value);
     const Node& n = require_node(value, "velocity");
     if (n.builtin == "painted")
         throw BindError(where(value, owner), "painted velocities are not available yet", 70,
@@ -161,7 +161,7 @@ MaterialId FieldBinder::material(const Node& node) {
 Substance FieldBinder::substance(const DValue& value, const Node& owner) {
     Substance s;
     if (std::holds_alternative<std::monostate>(value.data)) return s;  // nothing: air
-    if (auto* ref = std::get_if<lang::CppFunctionRef>(&value.data)) native_not_available(value, ref->name);
+    if (native_ && native_->is_native(value)) return native_->substance(value);
     const Node& n = require_node(value, "substance");
     if (n.builtin == "material") {
         s.material = material(n);
@@ -190,7 +190,7 @@ Substance FieldBinder::substance(const DValue& value, const Node& owner) {
         s.procedural_name = n.assigned_name.empty() ? "noise_threshold" : n.assigned_name;
         return s;
     }
-    if (!lang_is_builtin(n)) native_not_available(value, n.builtin);
+    if (!lang_is_builtin(n)) not_native(value, n.builtin);
     throw BindError(where(value, owner), "'" + n.builtin + "' is not a substance", 65);
 }
 

@@ -11,9 +11,13 @@
 
 namespace strata::cli {
 
+class NativeBinder;
+
 class FieldBinder {
 public:
     explicit FieldBinder(MaterialTable& materials) : materials_(materials) {}
+    // Script C++ functions (distance fields, velocities, substances) go here.
+    void set_native(NativeBinder* native) { native_ = native; }
 
     // A distance_field value (a field built-in, or a script C++ function).
     FieldPtr field(const lang::DValue& value, const lang::Node& owner);
@@ -30,6 +34,7 @@ private:
     FieldPtr speed(const lang::DValue& value, const lang::Node& owner, const FieldPtr& base);
 
     MaterialTable& materials_;
+    NativeBinder* native_ = nullptr;
     std::map<const lang::Node*, FieldPtr> cache_;
     std::map<const lang::Node*, MaterialId> ids_;
 };

@@ -7,6 +7,7 @@
 
 #include "lang/description.h"
 #include "runtime/errors.h"
+#include "runtime/native_call.h"
 
 namespace strata::cli {
 
@@ -37,6 +38,8 @@ template <class F>
 auto guarded(const lang::SourceRange& range, F&& f) -> decltype(f()) {
     try {
         return f();
+    } catch (const NativeCallError&) {
+        throw;  // located at the C++ function by the run's handler
     } catch (const RuntimeError& e) {
         throw BindError(range, e.what(), exit_code_for_kind(e.kind()));
     }

@@ -13,6 +13,7 @@
 
 #include "lang/builtins.h"
 #include "lang/cli/bind_fields.h"
+#include "lang/cli/bind_native.h"
 #include "lang/cli/bind_support.h"
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
@@ -33,7 +34,13 @@ using lang::SourceRange;
 // named twice (in a precedence and in -o) is meshed once.
 class Realizer {
 public:
-    Realizer(const lang::Program& program, const RunOptions& options) : program_(program), options_(options), binder_(materials_) {}
+    Realizer(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags)
+        : program_(program),
+          options_(options),
+          binder_(materials_),
+          native_(program, options, diags, [this](const NodePtr& m) { return binder_.material(*m); }) {
+        binder_.set_native(&native_);
+    }
 
     // The model a value denotes (a volume, a precedence, or a loaded model).
     const TetModel& model(const DValue& value, const std::string& name);
@@ -51,6 +58,7 @@ private:
     const RunOptions& options_;
     MaterialTable materials_;
     FieldBinder binder_;
+    NativeBinder native_;
     std::map<const Node*, std::vector<LayeredVolume>> volume_cache_;
     std::map<const Node*, TetModel> model_cache_;
 };
@@ -213,7 +221,7 @@ void write_output(const TetModel& model, const std::string& path) {
 
 int realize_and_run(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags) {
     try {
-        Realizer realizer(program, options);
+        Realizer realizer(program, options, diags);
         std::vector<OutputRequest> outputs = parse_outputs(options, program);
 
         // Operations, in script order.
@@ -264,9 +272,15 @@ int realize_and_run(const lang::Program& program, const RunOptions& options, lan
         }
         return 0;
     } catch (const BindError& e) {
+        if (e.message.empty()) return e.code;  // already reported (compile errors)
         auto& d = diags.error(e.range, e.message);
         if (!e.hint.empty()) d.notes.push_back({{}, e.hint});
         return e.code;
+    } catch (const NativeCallError& e) {
+        BindError b = NativeBinder::located(program, e);
+        auto& d = diags.error(b.range, b.message);
+        if (!b.hint.empty()) d.notes.push_back({{}, b.hint});
+        return b.code;
     } catch (const RuntimeError& e) {
         diags.error({}, e.what());
         return exit_code_for_kind(e.kind());
