@@ -25,14 +25,14 @@ openvdb::math::Transform::Ptr transform_of(const Grid& grid) {
 
 }  // namespace
 
-void write_field_vdb(const std::string& path, const Grid& grid, const std::vector<float>& values, double half_width,
-                     const std::string& name) {
+void write_field_vdb(const std::string& path, const Grid& grid, const std::vector<float>& values,
+                     double half_width_voxels, const std::string& name) {
     if (values.size() != grid.size())
         throw RuntimeError(ErrorKind::BadInput, path + ": " + std::to_string(values.size()) +
                                                     " values for a grid of " + std::to_string(grid.size()) + " vertices");
-    if (!(half_width > 0)) throw RuntimeError(ErrorKind::BadInput, path + ": the level set half width must be positive");
+    if (!(half_width_voxels > 0)) throw RuntimeError(ErrorKind::BadInput, path + ": the level set half width must be positive");
     init_openvdb();
-    const float background = static_cast<float>(half_width);
+    const float background = static_cast<float>(half_width_voxels * grid.h);
     auto vdb = openvdb::FloatGrid::create(background);
     vdb->setTransform(transform_of(grid));
     vdb->setGridClass(openvdb::GRID_LEVEL_SET);

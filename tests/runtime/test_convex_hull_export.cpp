@@ -65,7 +65,7 @@ TEST(FieldExportVdb, SphereLevelSetRoundTrips) {
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) v[g.index(i, j, k)] = static_cast<float>(length(g.point(i, j, k)) - 0.6);
     const std::string path = (dir / "sphere.vdb").string();
-    write_field_vdb(path, g, v, 3 * g.h, "sphere");
+    write_field_vdb(path, g, v, 3.0, "sphere");  // half width in voxels
     std::vector<float> r = read_field_vdb(path, g, "sphere");
     const float bg = static_cast<float>(3 * g.h);
     for (std::size_t i = 0; i < g.size(); ++i) {
@@ -80,7 +80,7 @@ TEST(FieldExportVdb, SphereLevelSetRoundTrips) {
     for (auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
     EXPECT_EQ(files, 1);
     try {
-        write_field_vdb("/nonexistent_strata_dir/x.vdb", g, v, 0.3);
+        write_field_vdb("/nonexistent_strata_dir/x.vdb", g, v);
         FAIL();
     } catch (const RuntimeError& e) {
         EXPECT_EQ(e.kind(), ErrorKind::CannotCreate);
