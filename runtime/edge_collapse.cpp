@@ -1,0 +1,209 @@
+// Half-edge collapse v -> w for mesh simplification (paper §4.4).
+//
+// Topology: every material region must keep its topology, boundary
+// included. Each region is checked on its own with the link condition for
+// 3-manifolds with boundary (Dey, Edelsbrunner, Guha, Nekhayev, "Topology
+// preserving edge contraction", 1999): cone the region's boundary to a dummy
+// vertex omega, then lk(v) n lk(w) must equal lk(vw).
+// Geometry: the tets around v, with v replaced by w, must be positive and
+// not lower the minimum quality; a vertex on interfaces collapses only along
+// all of them (the edge v-w lies on every interface through v), and the
+// interface triangles that change must stay near the original interface.
+#include <algorithm>
+#include <cmath>
+
+#include "runtime/mesh_work.h"
+#include "runtime/point_triangle.h"
+
+namespace strata::improve {
+
+namespace {
+
+constexpr int32_t kOmega = 0x7fffffff;  // the dummy cone vertex
+
+uint64_t edge_key(int32_t x, int32_t y) {
+    if (x > y) std::swap(x, y);
+    return (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) | static_cast<uint32_t>(y);
+}
+
+void sort_unique(std::vector<int32_t>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+void sort_unique(std::vector<uint64_t>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+void sort_unique(std::vector<std::array<int32_t, 3>>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+// The link of a vertex within one material region, the region's boundary
+// coned to omega.
+struct Link {
+    std::vector<int32_t> verts;
+    std::vector<uint64_t> edges;
+    std::vector<std::array<int32_t, 3>> tris;
+};
+
+template <class T>
+bool intersection_within(const std::vector<T>& x, const std::vector<T>& y, const std::vector<T>& allowed) {
+    std::vector<T> both;
+    std::set_intersection(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(both));
+    for (const T& e : both)
+        if (!std::binary_search(allowed.begin(), allowed.end(), e)) return false;
+    return true;
+}
+
+}  // namespace
+
+bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
+    // --- interfaces through v: the edge must lie on each of them ----------
+    std::vector<StarFace> sv, sw;
+    star_faces(v, sv);
+    std::vector<IFace> vfaces;
+    interface_faces_from(sv, vfaces);
+    std::vector<Label> vlabels;
+    for (const IFace& f : vfaces) vlabels.push_back(f.label);
+    std::sort(vlabels.begin(), vlabels.end());
+    vlabels.erase(std::unique(vlabels.begin(), vlabels.end()), vlabels.end());
+    for (Label L : vlabels) {
+        bool on = false;
+        for (const IFace& f : vfaces)
+            if (f.label == L && (f.v[0] == w || f.v[1] == w || f.v[2] == w)) on = true;
+        if (!on) return false;
+    }
+
+    // --- geometry and quality of the tets around v ------------------------
+    double before = INFINITY, after = INFINITY;
+    std::vector<Tet> moved;
+    std::vector<MaterialId> moved_mat;
+    std::vector<int32_t> moved_from;
+    std::vector<std::pair<MaterialId, double>> delta;
+    for (int32_t t : vt[v]) {
+        before = std::min(before, quality[t]);
+        if (tet_has(tets[t], w)) {
+            if (!vlabels.empty()) delta.push_back({mat[t], -volume(tets[t])});
+            continue;
+        }
+        Tet n = tets[t];
+        *std::find(n.begin(), n.end(), v) = w;
+        double vol = volume(n);
+        if (!(vol > vol_eps)) return false;
+        after = std::min(after, score(n));
+        if (after < before) return false;
+        if (!vlabels.empty()) {
+            delta.push_back({mat[t], vol - volume(tets[t])});
+        }
+        moved.push_back(n);
+        moved_mat.push_back(mat[t]);
+        moved_from.push_back(t);
+    }
+    if (moved.empty() || after < before) return false;
+
+    // --- topology: the link condition in every region around v ------------
+    star_faces(w, sw);
+    std::vector<MaterialId> regions;
+    for (int32_t t : vt[v]) regions.push_back(mat[t]);
+    std::sort(regions.begin(), regions.end());
+    regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
+    auto on_region_boundary = [&](const StarFace& s, MaterialId m) {
+        const bool in0 = mat[s.t0] == m, in1 = s.t1 >= 0 && mat[s.t1] == m;
+        return in0 != in1;
+    };
+    auto link_of = [&](int32_t x, const std::vector<StarFace>& faces, MaterialId m, Link& L) {
+        L = Link();
+        for (int32_t t : vt[x]) {
+            if (mat[t] != m) continue;
+            int32_t o[3], n = 0;
+            for (int32_t y : tets[t])
+                if (y != x) o[n++] = y;
+            for (int i = 0; i < 3; ++i) L.verts.push_back(o[i]);
+            L.edges.push_back(edge_key(o[0], o[1]));
+            L.edges.push_back(edge_key(o[0], o[2]));
+            L.edges.push_back(edge_key(o[1], o[2]));
+            L.tris.push_back(sorted3(o[0], o[1], o[2]));
+        }
+        for (const StarFace& s : faces) {
+            if (!on_region_boundary(s, m)) continue;
+            int32_t o[2], n = 0;
+            for (int32_t y : s.key)
+                if (y != x) o[n++] = y;
+            L.verts.push_back(kOmega);
+            L.edges.push_back(edge_key(o[0], kOmega));
+            L.edges.push_back(edge_key(o[1], kOmega));
+            L.tris.push_back(sorted3(o[0], o[1], kOmega));
+        }
+        sort_unique(L.verts);
+        sort_unique(L.edges);
+        sort_unique(L.tris);
+    };
+    for (MaterialId m : regions) {
+        Link lv, lw;
+        link_of(v, sv, m, lv);
+        link_of(w, sw, m, lw);
+        // lk(vw): from the region's tets holding both, and its boundary faces holding both
+        std::vector<int32_t> ev;
+        std::vector<uint64_t> ee;
+        for (int32_t t : vt[v]) {
+            if (mat[t] != m || !tet_has(tets[t], w)) continue;
+            int32_t o[2], n = 0;
+            for (int32_t y : tets[t])
+                if (y != v && y != w) o[n++] = y;
+            ev.push_back(o[0]);
+            ev.push_back(o[1]);
+            ee.push_back(edge_key(o[0], o[1]));
+        }
+        for (const StarFace& s : sv) {
+            if (!on_region_boundary(s, m)) continue;
+            if (s.key[0] != w && s.key[1] != w && s.key[2] != w) continue;
+            int32_t x = -1;
+            for (int32_t y : s.key)
+                if (y != v && y != w) x = y;
+            ev.push_back(kOmega);
+            ee.push_back(edge_key(x, kOmega));
+        }
+        sort_unique(ev);
+        sort_unique(ee);
+        // w itself is in lk(v) and v in lk(w); neither can be in both
+        if (!intersection_within(lv.verts, lw.verts, ev)) return false;
+        if (!intersection_within(lv.edges, lw.edges, ee)) return false;
+        if (!intersection_within(lv.tris, lw.tris, std::vector<std::array<int32_t, 3>>{})) return false;
+    }
+
+    // --- interfaces: the changed triangles stay near the original ---------
+    if (!vlabels.empty()) {
+        if (!volume_ok(delta)) return false;
+        for (Label L : vlabels) {
+            double dv = INFINITY;  // v's old position vs the new triangles of this interface
+            for (const IFace& f : vfaces) {
+                if (f.label != L) continue;
+                if (f.v[0] == w || f.v[1] == w || f.v[2] == w) continue;  // vanishes
+                std::array<Vec3, 3> o{pos[f.v[0]], pos[f.v[1]], pos[f.v[2]]}, n = o;
+                for (int i = 0; i < 3; ++i)
+                    if (f.v[i] == v) n[i] = pos[w];
+                if (!new_face_ok(o, n, L)) return false;
+                dv = std::min(dv, length(closest_on_triangle(pos[v], n[0], n[1], n[2]).point - pos[v]));
+            }
+            if (dv > tol * h) return false;
+        }
+    }
+
+    // --- apply ------------------------------------------------------------
+    ++clock;
+    touch_star(v);
+    touch_star(w);
+    const std::vector<int32_t> star = vt[v];
+    for (int32_t t : star) kill_tet(t);
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+        const TetParams p = has_params ? params[moved_from[i]] : TetParams{};
+        add_tet(moved[i], moved_mat[i], &p);
+    }
+    touch_star(w);
+    apply_volume(delta);
+    ++st.collapses;
+    return true;
+}
+
+}  // namespace strata::improve

@@ -1,0 +1,121 @@
+// improve_mesh: the paper's §4.4 loop over quality thresholds (see
+// mesh_improve.h); the actions live in tet_flips.cpp, edge_collapse.cpp and
+// vertex_smooth.cpp, the editable mesh in mesh_work.cpp.
+#include "runtime/mesh_improve.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "runtime/mesh_work.h"
+#include "runtime/progress.h"
+
+namespace strata {
+
+namespace {
+
+using improve::kTetEdges;
+using improve::MeshWork;
+
+double min_quality(const MeshWork& w) {
+    double q = INFINITY;
+    for (std::size_t t = 0; t < w.tets.size(); ++t)
+        if (w.alive[t]) q = std::min(q, w.quality[t]);
+    return std::isfinite(q) ? q : 0.0;
+}
+
+// Tries the actions on one tet; true if the mesh changed.
+bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
+    for (int f = 0; f < 4; ++f)
+        if (w.try_face_flip(t, f, st)) return true;
+    for (int e = 0; e < 6; ++e)
+        if (w.try_edge_flip(t, e, st)) return true;
+    if (collapse) {
+        // half-edges, shortest edge first (ties by vertex ids)
+        struct HalfEdge {
+            double len;
+            int32_t v, w;
+        };
+        std::vector<HalfEdge> he;
+        he.reserve(12);
+        const Tet k = w.tets[t];
+        for (const auto& e : kTetEdges) {
+            double len = length(w.pos[k[e[0]]] - w.pos[k[e[1]]]);
+            he.push_back({len, k[e[0]], k[e[1]]});
+            he.push_back({len, k[e[1]], k[e[0]]});
+        }
+        std::sort(he.begin(), he.end(), [](const HalfEdge& a, const HalfEdge& b) {
+            return a.len != b.len ? a.len < b.len : (a.v != b.v ? a.v < b.v : a.w < b.w);
+        });
+        for (const HalfEdge& x : he)
+            if (w.try_collapse(x.v, x.w, st)) return true;
+    }
+    bool changed = false;
+    const Tet k = w.tets[t];
+    for (int32_t v : k)
+        if (w.alive[t] && w.try_smooth(v, st)) changed = true;
+    return changed;
+}
+
+}  // namespace
+
+ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    ImproveStats st;
+    st.tets_before = model.tets.size();
+    st.vertices_before = model.positions.size();
+    if (model.tets.empty()) {
+        st.tets_after = 0;
+        return st;
+    }
+    MeshWork w(model, options);
+    st.length_scale = w.h;
+    st.min_quality_before = min_quality(w);
+    const std::size_t target = options.target_tets;
+    auto want_collapse = [&] {
+        // quality only: collapses that do not lower the minimum quality are fine
+        return target == 0 || static_cast<std::size_t>(w.live_tets) > target;
+    };
+    std::unique_ptr<Progress> bar;
+    if (options.progress) bar = std::make_unique<Progress>("improving mesh", std::size_t(options.max_passes) * 11);
+    for (int pass = 0; pass < std::max(1, options.max_passes); ++pass) {
+        st.passes = pass + 1;
+        std::fill(w.tried.begin(), w.tried.end(), 0u);
+        std::size_t changes = 0;
+        for (int q = 0; q <= 10; ++q) {
+            std::vector<std::pair<double, int32_t>> list;
+            for (int32_t t = 0; t < static_cast<int32_t>(w.tets.size()); ++t)
+                if (w.alive[t] && w.quality[t] <= q) list.push_back({w.quality[t], t});
+            std::sort(list.begin(), list.end());
+            for (const auto& [qt, t] : list) {
+                if (!w.alive[t] || w.quality[t] > q || w.clean(t)) continue;
+                if (improve_tet(w, t, want_collapse(), st)) {
+                    ++changes;
+                } else {
+                    w.tried[t] = w.clock;
+                }
+            }
+            if (bar) bar->advance();
+        }
+        const bool met = target == 0 || static_cast<std::size_t>(w.live_tets) <= target;
+        if (target == 0 && changes == 0) break;
+        if (target > 0 && met) {
+            // one more pass polishes quality without collapsing further
+            if (pass + 1 < options.max_passes && changes > 0) continue;
+            break;
+        }
+        if (!met) w.tol = std::min(w.tol * options.relax_factor, options.max_interface_tolerance);
+    }
+    st.target_met = target == 0 || static_cast<std::size_t>(w.live_tets) <= target;
+    st.final_interface_tolerance = w.tol;
+    st.min_quality_after = min_quality(w);
+    const TetModel original = model;
+    w.write(model, original);
+    st.tets_after = model.tets.size();
+    st.vertices_after = model.positions.size();
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return st;
+}
+
+}  // namespace strata

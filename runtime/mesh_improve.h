@@ -1,0 +1,75 @@
+// Mesh improvement and simplification (paper §4.4): the lattice mesher's
+// model gets fewer, better shaped tets while its material interfaces and
+// outer boundary stay where they were (within a tolerance).
+//
+//   for q = 0 .. 10:
+//     T = { tets with Quality(t) <= q }        (runtime/tet_quality.h)
+//     for each t in T try: 3->2, 2->3 and 2->2 flips (plus the 4->4 flip
+//       that is a 2->2 flip on each side of an interface), half-edge
+//       collapses, moving a vertex to the average of its neighbours
+//
+// An action is refused if it lowers the minimum Quality of the tets it
+// touches, inverts or flattens a tet, mixes materials (flips only among tets
+// of one material; collapses keep every material region's topology, checked
+// with the link condition of each region), or degrades an interface beyond
+// the tolerance: a vertex on an interface (or on the outer boundary) moves
+// only along it and collapses only onto a neighbour along the same
+// interface(s); the new interface triangles must stay within tol * h of the
+// original interface, keep their normals (no flips, bounded turn), and each
+// material's volume must stay within `volume_tolerance` of the original.
+// If the target count is not met after a pass, the interface tolerance is
+// relaxed and the loop repeated (as the paper says).
+//
+// Sequential and deterministic: the same model in gives the same model out.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "runtime/tet_model.h"
+
+namespace strata {
+
+struct ImproveOptions {
+    // Desired tet count; 0 = improve quality only (the ideal volume of the
+    // Quality score is then the model's mean tet volume).
+    std::size_t target_tets = 0;
+    // How far (in units of the lattice spacing h) an interface may move from
+    // the original one, at first ...
+    double interface_tolerance = 0.05;
+    // ... and how far it may be relaxed (x relax_factor per pass) when the
+    // target is not met.
+    double max_interface_tolerance = 0.2;
+    double relax_factor = 2.0;
+    // A new interface triangle's normal may turn at most this much.
+    double max_normal_change_deg = 30.0;
+    // Each material's volume stays within this fraction of the original.
+    double volume_tolerance = 0.002;
+    // Passes of the q = 0..10 loop (each pass after the first relaxes the
+    // interface tolerance while the target is unmet).
+    int max_passes = 6;
+    // The lattice spacing h; 0 = estimated from the tets (cube root of six
+    // times the median tet volume, exact for the five-tet lattice).
+    double length_scale = 0;
+    // Quality score blend (paper: 0.7).
+    double alpha = 0.7;
+    bool progress = true;
+};
+
+struct ImproveStats {
+    std::size_t tets_before = 0, tets_after = 0;
+    std::size_t vertices_before = 0, vertices_after = 0;
+    std::size_t flips_23 = 0, flips_32 = 0, flips_22 = 0, flips_44 = 0;
+    std::size_t collapses = 0, smooths = 0;
+    int passes = 0;
+    double final_interface_tolerance = 0;  // in units of h
+    double length_scale = 0;               // h used
+    double min_quality_before = 0, min_quality_after = 0;
+    bool target_met = true;  // false if target_tets was not reached within max_passes
+    double seconds = 0;
+};
+
+// Improves `model` in place; its neighbours and boundary are rebuilt.
+// Throws RuntimeError(BadInput) if the model has non-positive tets.
+ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options = {});
+
+}  // namespace strata

@@ -1,0 +1,88 @@
+// Solid angles and the paper's §4.4 quality score.
+#include "runtime/tet_quality.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "runtime/model_check.h"
+
+namespace strata {
+
+namespace {
+
+// Solid angle subtended at the origin by the triangle (A, B, C):
+// tan(omega / 2) = |A.(B x C)| / (abc + (A.B)c + (A.C)b + (B.C)a).
+double corner_solid_angle(const Vec3& A, const Vec3& B, const Vec3& C) {
+    double la = length(A), lb = length(B), lc = length(C);
+    double num = std::abs(dot(A, cross(B, C)));
+    double den = la * lb * lc + dot(A, B) * lc + dot(A, C) * lb + dot(B, C) * la;
+    return 2.0 * std::atan2(num, den);  // atan2 keeps the angle right when den < 0 (omega > pi)
+}
+
+}  // namespace
+
+void tet_solid_angles(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double out[4]) {
+    out[0] = corner_solid_angle(b - a, c - a, d - a);
+    out[1] = corner_solid_angle(a - b, c - b, d - b);
+    out[2] = corner_solid_angle(a - c, b - c, d - c);
+    out[3] = corner_solid_angle(a - d, b - d, c - d);
+}
+
+double tet_min_solid_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    double s[4];
+    tet_solid_angles(a, b, c, d, s);
+    return std::min(std::min(s[0], s[1]), std::min(s[2], s[3]));
+}
+
+double quality_shape_term(double min_solid_angle) {
+    return 10.0 * std::min(1.0, std::sqrt(std::max(0.0, 2.0 * min_solid_angle)));
+}
+
+double quality_volume_term(double volume, double ideal_volume) {
+    if (!(ideal_volume > 0)) return 10.0;
+    return 10.0 * std::min(1.0, std::sqrt(std::max(0.0, volume / ideal_volume)));
+}
+
+double tet_quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double ideal_volume, double alpha) {
+    double v = signed_volume(a, b, c, d);
+    if (!(v > 0)) return 0.0;
+    return alpha * quality_shape_term(tet_min_solid_angle(a, b, c, d)) +
+           (1.0 - alpha) * quality_volume_term(v, ideal_volume);
+}
+
+DihedralRange tet_dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    double ang[6];
+    tet_dihedral_angles(a, b, c, d, ang);
+    DihedralRange r{INFINITY, -INFINITY};
+    for (double x : ang) r.min_deg = std::min(r.min_deg, x), r.max_deg = std::max(r.max_deg, x);
+    r.min_deg *= 180.0 / M_PI;
+    r.max_deg *= 180.0 / M_PI;
+    return r;
+}
+
+std::vector<double> model_tet_qualities(const TetModel& m, double desired_count, double alpha) {
+    const int32_t nt = m.num_tets();
+    std::vector<double> q(nt);
+    if (nt == 0) return q;
+    // Total volume summed in tet order: the same for any thread count.
+    double total = 0;
+    for (int32_t t = 0; t < nt; ++t) total += m.tet_volume(t);
+    double ideal = total / (desired_count > 0 ? desired_count : nt);
+    tbb::parallel_for(int32_t(0), nt, [&](int32_t t) {
+        const Tet& k = m.tets[t];
+        q[t] = tet_quality(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]], ideal, alpha);
+    });
+    return q;
+}
+
+std::size_t count_tets_below_dihedral(const TetModel& m, double deg) {
+    std::size_t n = 0;
+    for (const Tet& k : m.tets)
+        if (tet_dihedral_range(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]).min_deg < deg)
+            ++n;
+    return n;
+}
+
+}  // namespace strata

@@ -1,0 +1,44 @@
+// Per-tet quality measures for mesh improvement (paper §4.4) and reporting.
+//
+// The paper's score, 0 (worst) .. 10 (best):
+//   Quality(t) = alpha * A(t) + (1 - alpha) * V(t),   alpha = 0.7
+//   A(t) = 10 * min(1, sqrt(2 * min solid angle(t)))       (steradians)
+//   V(t) = 10 * min(1, sqrt(volume(t) / ideal volume))
+// with ideal volume = total model volume / desired tet count. A saturates at
+// a minimum solid angle of 0.5 sr (the regular tet has 0.5513 sr).
+// Dihedral angles and the radius ratio come from model_check.h
+// (tet_dihedral_angles, tet_radius_ratio); this file only adds what that
+// one lacks.
+#pragma once
+#include "runtime/tet_model.h"
+
+namespace strata {
+
+constexpr double kQualityAlpha = 0.7;
+
+// The solid angle (steradians) at each corner of the tet, corner i at
+// vertex i (Van Oosterom & Strackee 1983). Orientation-independent.
+void tet_solid_angles(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double out[4]);
+double tet_min_solid_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+// The paper's shape and size terms and their blend (see above). A tet with
+// non-positive signed volume scores 0.
+double quality_shape_term(double min_solid_angle);                 // A(t)
+double quality_volume_term(double volume, double ideal_volume);    // V(t)
+double tet_quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double ideal_volume,
+                   double alpha = kQualityAlpha);
+
+// Minimum and maximum dihedral angle of one tet, degrees.
+struct DihedralRange {
+    double min_deg = 0, max_deg = 0;
+};
+DihedralRange tet_dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+// Quality(t) of every tet of a model; ideal volume = total volume / desired
+// count (desired_count <= 0: the model's own count).
+std::vector<double> model_tet_qualities(const TetModel& model, double desired_count = 0, double alpha = kQualityAlpha);
+
+// Tets whose smallest dihedral angle is below `deg` degrees.
+std::size_t count_tets_below_dihedral(const TetModel& model, double deg);
+
+}  // namespace strata

@@ -1,0 +1,187 @@
+// mesh_tetgen: the lattice model's surfaces -> TetGen PLC -> TetModel.
+#include "runtime/tetgen_mesher.h"
+
+#include <tetgen.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "runtime/errors.h"
+
+namespace strata {
+
+namespace {
+
+// One seed per connected region of one material (faces shared between
+// tets of the same material connect), in order of each region's first tet.
+std::vector<int32_t> region_seeds(const TetModel& m) {
+    const int32_t nt = m.num_tets();
+    std::vector<int32_t> parent(nt);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (int32_t t = 0; t < nt; ++t)
+        for (int f = 0; f < 4; ++f) {
+            int32_t n = m.neighbors[t][f];
+            if (n < 0 || m.tet_material[n] != m.tet_material[t]) continue;
+            int32_t a = find(t), b = find(n);
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+    std::vector<int32_t> seeds;
+    for (int32_t t = 0; t < nt; ++t)
+        if (find(t) == t) seeds.push_back(t);
+    // the seed tet: the largest tet of each region keeps the centroid well inside
+    std::vector<int32_t> best(nt, -1);
+    for (int32_t t = 0; t < nt; ++t) {
+        int32_t r = find(t);
+        if (best[r] < 0 || m.tet_volume(t) > m.tet_volume(best[r])) best[r] = t;
+    }
+    for (int32_t& s : seeds) s = best[s];
+    return seeds;
+}
+
+std::string fmt(double x) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", x);
+    return buf;
+}
+
+}  // namespace
+
+TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* stats) {
+    const auto start = std::chrono::steady_clock::now();
+    if (src.tets.empty()) throw RuntimeError(ErrorKind::BadInput, "TetGen mesher: the model has no tets");
+    TetModel lattice_copy;
+    const TetModel* m = &src;
+    if (src.neighbors.size() != src.tets.size()) {  // neighbours needed for regions and surfaces
+        lattice_copy = src;
+        lattice_copy.rebuild_adjacency();
+        m = &lattice_copy;
+    }
+
+    // --- the PLC: every interface triangle once, vertices merged by position
+    std::map<std::array<double, 3>, int> index;
+    std::vector<Vec3> points;
+    std::vector<std::array<int, 3>> tris;
+    for (const InterfaceSurface& s : m->interface_surfaces()) {
+        std::vector<int> local(s.mesh.positions.size());
+        for (std::size_t i = 0; i < s.mesh.positions.size(); ++i) {
+            const Vec3& p = s.mesh.positions[i];
+            auto [it, fresh] = index.try_emplace({p.x, p.y, p.z}, static_cast<int>(points.size()));
+            if (fresh) points.push_back(p);
+            local[i] = it->second;
+        }
+        for (const auto& t : s.mesh.triangles) tris.push_back({local[t[0]], local[t[1]], local[t[2]]});
+    }
+    const std::vector<int32_t> seeds = region_seeds(*m);
+    double total = 0;
+    for (int32_t t = 0; t < m->num_tets(); ++t) total += m->tet_volume(t);
+
+    tetgenio in, out;
+    in.firstnumber = 0;
+    in.numberofpoints = static_cast<int>(points.size());
+    in.pointlist = new REAL[3 * points.size()];
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        in.pointlist[3 * i] = points[i].x;
+        in.pointlist[3 * i + 1] = points[i].y;
+        in.pointlist[3 * i + 2] = points[i].z;
+    }
+    in.numberoffacets = static_cast<int>(tris.size());
+    in.facetlist = new tetgenio::facet[tris.size()];
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+        tetgenio::facet& f = in.facetlist[i];
+        f.numberofpolygons = 1;
+        f.polygonlist = new tetgenio::polygon[1];
+        f.numberofholes = 0;
+        f.holelist = nullptr;
+        f.polygonlist[0].numberofvertices = 3;
+        f.polygonlist[0].vertexlist = new int[3]{tris[i][0], tris[i][1], tris[i][2]};
+    }
+    in.numberofregions = static_cast<int>(seeds.size());
+    in.regionlist = new REAL[5 * seeds.size()];
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+        Vec3 c = m->tet_centroid(seeds[i]);
+        REAL* r = in.regionlist + 5 * i;
+        r[0] = c.x, r[1] = c.y, r[2] = c.z;
+        r[3] = m->tet_material[seeds[i]] + 1;  // 0 marks tets in no region
+        r[4] = -1;
+    }
+
+    // built by appending: GCC 12 warns (-Wrestrict, falsely) on "literal" + string
+    std::string sw = "pq";
+    sw += fmt(o.radius_edge);
+    sw += '/';
+    sw += fmt(o.min_dihedral_deg);
+    sw += "AQ";
+    if (o.target_tets > 0) {
+        sw += 'a';
+        sw += fmt(o.volume_slack * total / static_cast<double>(o.target_tets));
+    }
+    if (o.preserve_surfaces) sw += 'Y';
+    sw += 'O';
+    sw += std::to_string(std::clamp(o.optimize_level, 0, 10));
+    std::vector<char> switches(sw.begin(), sw.end());
+    switches.push_back('\0');
+    try {
+        tetrahedralize(switches.data(), &in, &out);
+    } catch (int code) {
+        static const char* why[] = {"", "out of memory", "internal error (a bug in TetGen)",
+                                    "a self-intersection of the surfaces", "a very small input feature",
+                                    "", "two very close input facets", "", "", "", "an input error"};
+        std::string reason = code >= 1 && code <= 10 && why[code][0] ? why[code] : "error " + std::to_string(code);
+        throw RuntimeError(ErrorKind::BadInput, "TetGen could not mesh the model's surfaces (" + reason +
+                                                    "); try the lattice mesher, or a different resolution");
+    } catch (...) {
+        throw RuntimeError(ErrorKind::BadInput, "TetGen could not mesh the model's surfaces");
+    }
+    if (out.numberoftetrahedronattributes < 1 || out.numberofcorners < 4)
+        throw RuntimeError(ErrorKind::Internal, "TetGen returned no region attributes");
+
+    // --- back to a TetModel -------------------------------------------------
+    TetModel r;
+    r.materials = m->materials;
+    std::vector<int32_t> remap(out.numberofpoints, -1);
+    std::size_t dropped = 0;
+    for (int t = 0; t < out.numberoftetrahedra; ++t) {
+        const int mid = static_cast<int>(std::lround(out.tetrahedronattributelist[t * out.numberoftetrahedronattributes])) - 1;
+        if (mid < 0 || mid >= r.materials.size()) {
+            ++dropped;
+            continue;
+        }
+        Tet k;
+        for (int i = 0; i < 4; ++i) {
+            int p = out.tetrahedronlist[t * out.numberofcorners + i] - out.firstnumber;
+            if (remap[p] < 0) {
+                remap[p] = static_cast<int32_t>(r.positions.size());
+                r.positions.push_back({out.pointlist[3 * p], out.pointlist[3 * p + 1], out.pointlist[3 * p + 2]});
+            }
+            k[i] = remap[p];
+        }
+        if (signed_volume(r.positions[k[0]], r.positions[k[1]], r.positions[k[2]], r.positions[k[3]]) < 0)
+            std::swap(k[2], k[3]);
+        r.tets.push_back(k);
+        r.tet_material.push_back(mid);
+    }
+    r.rebuild_adjacency();
+    r.set_default_colors();
+    if (stats) {
+        stats->input_points = points.size();
+        stats->input_triangles = tris.size();
+        stats->regions = seeds.size();
+        stats->output_points = r.positions.size();
+        stats->tets = r.tets.size();
+        stats->dropped_tets = dropped;
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return r;
+}
+
+}  // namespace strata
