@@ -264,4 +264,21 @@ void render_png(const TetModel& m, const std::string& path, const RenderOptions&
     out.commit();
 }
 
+void render_overview_png(const TetModel& m, const std::string& path, const RenderOptions& base) {
+    RenderOptions outside = base, inside = base;
+    inside.cut_away = true;
+    std::vector<uint8_t> left = render_rgb(m, outside), right = render_rgb(m, inside);
+    const int w = base.width, h = base.height;
+    std::vector<uint8_t> rgb(static_cast<std::size_t>(2 * w) * h * 3);
+    for (int y = 0; y < h; ++y) {
+        std::copy_n(&left[static_cast<std::size_t>(y) * w * 3], w * 3, &rgb[static_cast<std::size_t>(y) * 2 * w * 3]);
+        std::copy_n(&right[static_cast<std::size_t>(y) * w * 3], w * 3,
+                    &rgb[(static_cast<std::size_t>(y) * 2 * w + w) * 3]);
+    }
+    std::string png = encode_png(rgb, 2 * w, h);
+    AtomicOutput out(path);
+    out.write(png.data(), png.size());
+    out.commit();
+}
+
 }  // namespace strata

@@ -18,7 +18,7 @@ struct RenderOptions {
     // above the horizontal plane (a 3/4 view by default); distance in
     // bounding-sphere radii, 0 = fit the model in the frame.
     double azimuth_deg = 35, elevation_deg = 25, distance = 0, fov_deg = 35;
-    Vec3 up{0, 0, 1};
+    Vec3 up{0, 1, 0};  // the paper's scripts are y-up (stripes by p.y, the ground plane)
     // Cut-away: keep the half-space dot(p - point, normal) <= 0 and show the
     // materials on the plane. The point is the bounding box centre unless
     // cut_at_centre is false; a zero normal means "towards the camera,
@@ -37,5 +37,9 @@ std::vector<uint8_t> render_rgb(const TetModel& model, const RenderOptions& opti
 // Renders and writes a PNG atomically. Throws RuntimeError (CannotCreate /
 // Io) naming the path, BadInput for a bad image size.
 void render_png(const TetModel& model, const std::string& path, const RenderOptions& options = {});
+
+// What `-o picture.png` writes: the outside (left) and the cut-away showing
+// the interior materials (right), side by side, each options.width wide.
+void render_overview_png(const TetModel& model, const std::string& path, const RenderOptions& options = {});
 
 }  // namespace strata

@@ -17,6 +17,7 @@
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
 #include "runtime/noise.h"
+#include "runtime/painted_speed.h"
 #include "runtime/procedural_substances.h"
 #include "runtime/velocity_field.h"
 
@@ -116,13 +117,23 @@ FieldPtr FieldBinder::build(const Node& n) {
 }
 
 FieldPtr FieldBinder::speed(const DValue& value, const Node& owner, const FieldPtr& base) {
-    (void)base;  // painted velocities will read the base mesh's vertex attributes
     if (native_ && native_->is_native(value)) return native_->scalar_field(value);
     const Node& n = require_node(value, "velocity");
-    if (n.builtin == "painted")
-        throw BindError(where(value, owner), "painted velocities are not available yet", 70,
-                        "use a number, noise, turbulence or a field as the velocity");
-    return field(value, owner);
+    if (n.builtin != "painted") return field(value, owner);
+    // Painted on the surface mesh this velocity belongs to (Figure 3a).
+    auto* mesh = dynamic_cast<const MeshField*>(base.get());
+    if (!mesh)
+        throw BindError(where(value, owner), "a painted velocity needs a surface_mesh to read its colours from", 65,
+                        "write it as surface_mesh { file = ... velocity = painted { ... } }");
+    const std::string& a = str(n, "attribute");
+    PaintedAttribute attribute = a == "quality" ? PaintedAttribute::Quality
+                                 : a == "red"   ? PaintedAttribute::Red
+                                 : a == "green" ? PaintedAttribute::Green
+                                 : a == "blue"  ? PaintedAttribute::Blue
+                                                : PaintedAttribute::Gray;
+    return guarded(where(value, owner), [&] {
+        return make_painted_speed(mesh->mesh(), str(owner, "file"), attribute, num(n, "min"), num(n, "max"));
+    });
 }
 
 FieldPtr FieldBinder::with_velocity(FieldPtr base, const Node& node, const lang::SourceRange& range) {

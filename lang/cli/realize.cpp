@@ -70,10 +70,7 @@ LayerSpec Realizer::layer(const DValue& value, bool* interior) {
     spec.substance = binder_.substance(*node.arg("material"), node);
     const DValue* thickness = node.arg("thickness");
     if (thickness && std::holds_alternative<std::monostate>(thickness->data)) {
-        if (!*interior)
-            throw BindError(where(*thickness, node), "an exterior layer cannot be 'fill': it would fill all of space",
-                            65, "give the layer a thickness, e.g. thickness = 0.1");
-        spec.fill = true;
+        spec.fill = true;  // the evaluator allows fill on interior layers only
     } else if (thickness) {
         spec.thickness = thickness->as_number();
     }
@@ -113,15 +110,9 @@ std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
     } else {
         volume.field = binder_.field(df, node);
     }
-    bool seen_fill = false;
-    const auto& items = std::get<lang::DList>(node.arg("layers")->data);
-    for (const DValue& item : items) {
+    for (const DValue& item : std::get<lang::DList>(node.arg("layers")->data)) {
         bool interior = false;
         LayerSpec spec = layer(item, &interior);
-        if (interior && seen_fill)
-            throw BindError(where(item, node), "this interior layer is never reached: an earlier layer is 'fill'", 65,
-                            "move the fill layer last among the interior layers");
-        seen_fill = seen_fill || spec.fill;
         (interior ? volume.interior : volume.exterior).push_back(std::move(spec));
     }
     if (const DValue* r = node.arg("resolution")) volume.resolution = static_cast<int>(r->as_number());
@@ -211,7 +202,9 @@ void write_output(const TetModel& model, const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     if (ext == ".png") {
         RenderOptions render;
-        render_png(model, path, render);
+        render.width = 640;
+        render.height = 480;
+        render_overview_png(model, path, render);
     } else {
         write_model(model, path);
     }
@@ -238,7 +231,17 @@ int realize_and_run(const lang::Program& program, const RunOptions& options, lan
                             "tools arrive with the operators; 'strata check' accepts this script");
         }
 
-        if (outputs.empty() && options.dump_fields.empty()) {
+        for (const std::string& dir : options.surfaces_dirs) {
+            auto last = last_model(program);
+            if (!last) throw BindError({}, "--surfaces " + dir + ": the scripts define no model", 65);
+            const TetModel& model = realizer.model(*last->second, last->first);
+            std::vector<std::string> files =
+                guarded(last->second->range, [&] { return write_surfaces(model, dir); });
+            if (options.verbosity > 0)
+                report_note("strata: wrote " + std::to_string(files.size()) + " surfaces of " + last->first + " into " +
+                            dir);
+        }
+        if (outputs.empty() && options.dump_fields.empty() && options.surfaces_dirs.empty()) {
             if (options.verbosity > 0)
                 report_note("strata: nothing to write (give -o FILE to write the model)");
         }

@@ -1,0 +1,253 @@
+// The binding layer end to end (lang/cli/realize): scripts in, model files out,
+// checked with independent readers (VTK through the Debian python3-vtk9) and
+// analytic geometry; failures located at the script line that caused them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "support/test_support.h"
+
+namespace {
+namespace fs = std::filesystem;
+using strata::test::read_file;
+using strata::test::run_command;
+using strata::test::run_strata;
+using strata::test::temp_dir;
+using strata::test::write_file;
+
+const double kPi = std::acos(-1.0);
+
+// A latitude/longitude unit sphere with per-vertex colours red = f(y).
+std::string colored_sphere_obj(double (*red)(double y), int n_lat = 48, int n_lon = 96) {
+    std::ostringstream o;
+    auto vertex = [&](double x, double y, double z) { o << "v " << x << " " << y << " " << z << " " << red(y) << " 0 0\n"; };
+    vertex(0, 1, 0);
+    for (int i = 1; i < n_lat; ++i) {
+        double t = kPi * i / n_lat;
+        for (int j = 0; j < n_lon; ++j) {
+            double f = 2 * kPi * j / n_lon;
+            vertex(std::sin(t) * std::cos(f), std::cos(t), std::sin(t) * std::sin(f));
+        }
+    }
+    vertex(0, -1, 0);
+    int south = 1 + (n_lat - 1) * n_lon + 1;  // 1-based
+    auto ring = [&](int i, int j) { return 2 + (i - 1) * n_lon + (j % n_lon); };
+    for (int j = 0; j < n_lon; ++j) o << "f 1 " << ring(1, j + 1) << " " << ring(1, j) << "\n";
+    for (int i = 1; i < n_lat - 1; ++i)
+        for (int j = 0; j < n_lon; ++j) {
+            o << "f " << ring(i, j) << " " << ring(i, j + 1) << " " << ring(i + 1, j + 1) << "\n";
+            o << "f " << ring(i, j) << " " << ring(i + 1, j + 1) << " " << ring(i + 1, j) << "\n";
+        }
+    for (int j = 0; j < n_lon; ++j) o << "f " << south << " " << ring(n_lat - 1, j) << " " << ring(n_lat - 1, j + 1) << "\n";
+    return o.str();
+}
+
+// Runs VTK's own reader on a .vtu and evaluates a Python expression over
+// `g` (the grid), `mat` (material index per cell) and `names`.
+std::string vtk_eval(const fs::path& dir, const std::string& file, const std::string& expression) {
+    std::string script =
+        "import vtk\n"
+        "r = vtk.vtkXMLUnstructuredGridReader(); r.SetFileName('" + file + "'); r.Update(); g = r.GetOutput()\n"
+        "m = g.GetCellData().GetArray('material')\n"
+        "mat = [int(m.GetValue(i)) for i in range(g.GetNumberOfCells())]\n"
+        "na = g.GetFieldData().GetAbstractArray('material_names')\n"
+        "names = [na.GetValue(i) for i in range(na.GetNumberOfValues())]\n"
+        "def points_of(k):\n"
+        "    ids = set()\n"
+        "    for c in range(g.GetNumberOfCells()):\n"
+        "        if mat[c] == k:\n"
+        "            cell = g.GetCell(c)\n"
+        "            ids.update(cell.GetPointId(j) for j in range(4))\n"
+        "    return [g.GetPoint(i) for i in ids]\n"
+        "def volume_of(k):\n"
+        "    return sum(abs(vtk.vtkMeshQuality.TetVolume(g.GetCell(c))) for c in range(g.GetNumberOfCells()) if mat[c] == k)\n"
+        "print(" + expression + ")\n";
+    write_file(dir / "probe.py", script);
+    auto r = run_command(std::string("'") + STRATA_PYTHON + "' probe.py", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
+}
+
+double red_one(double) { return 1.0; }
+double red_by_height(double y) { return (y + 1) / 2; }
+
+TEST(Realize, PaintedVelocityScalesLayerThickness) {
+    auto dir = temp_dir("painted");
+    write_file(dir / "ball.obj", colored_sphere_obj(red_one));
+    write_file(dir / "ball.vol", R"(
+CORE = material { }
+COAT = material { }
+BALL = volume {
+  distance_field = surface_mesh { file = ball.obj velocity = painted { attribute = red min = 1 max = 2 } }
+  layers = {
+    interior_layer { material = CORE thickness = fill }
+    exterior_layer { material = COAT thickness = 0.1 } } }
+)");
+    auto r = run_strata("run ball.vol -o ball.vtu --resolution 48 -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Red = 1 everywhere gives speed 2: the 0.1 layer is 0.2 thick.
+    double coat = std::stod(vtk_eval(dir, "ball.vtu", "volume_of(names.index('COAT'))"));
+    double expected = 4.0 / 3.0 * kPi * (std::pow(1.2, 3) - 1.0);
+    EXPECT_NEAR(coat, expected, 0.04 * expected);
+}
+
+TEST(Realize, PaintedVelocityFollowsThePaint) {
+    auto dir = temp_dir("painted-gradient");
+    write_file(dir / "ball.obj", colored_sphere_obj(red_by_height));
+    write_file(dir / "ball.vol", R"(
+CORE = material { }
+COAT = material { }
+BALL = volume {
+  distance_field = surface_mesh { file = ball.obj velocity = painted { attribute = red min = 1 max = 3 } }
+  layers = {
+    interior_layer { material = CORE thickness = fill }
+    exterior_layer { material = COAT thickness = 0.1 } } }
+)");
+    auto r = run_strata("run ball.vol -o ball.vtu --resolution 48 -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Speed 3 at the top (red 1), 1 at the bottom (red 0): the coat reaches
+    // y = 1.3 above and y = -1.1 below.
+    std::string out = vtk_eval(dir, "ball.vtu",
+                               "max(p[1] for p in points_of(names.index('COAT'))), "
+                               "min(p[1] for p in points_of(names.index('COAT')))");
+    double top = 0, bottom = 0;
+    ASSERT_EQ(std::sscanf(out.c_str(), "%lf %lf", &top, &bottom), 2) << out;
+    EXPECT_NEAR(top, 1.3, 0.04);
+    EXPECT_NEAR(bottom, -1.1, 0.04);
+}
+
+TEST(Realize, PaintedVelocityWithoutColoursIsLocated) {
+    auto dir = temp_dir("painted-none");
+    write_file(dir / "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    write_file(dir / "p.vol",
+               "A = material { }\n"
+               "P = volume { distance_field = surface_mesh { file = plain.obj velocity = painted { } }\n"
+               "  layers = { interior_layer { material = A thickness = fill } } }\n");
+    auto r = run_strata("run p.vol -o p.vtu -q", dir);
+    EXPECT_EQ(r.exit_code, 65);
+    EXPECT_NE(r.err.find("p.vol:2:74: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no vertex colours"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p.vtu"));
+}
+
+const char* kShells = R"(
+A = material { color = { 1 0 0 } }
+B = material { color = { 0 0 1 } }
+C = material { color = { 0 1 0 } }
+S = volume {
+  distance_field = sphere { radius = 1 }
+  layers = {
+    interior_layer { material = A thickness = 0.25 }
+    interior_layer { material = B thickness = fill }
+    exterior_layer { material = C thickness = 0.15 } } }
+)";
+
+TEST(Realize, SurfacesAreWrittenPerMaterialAndInterface) {
+    auto dir = temp_dir("surfaces");
+    write_file(dir / "s.vol", kShells);
+    auto r = run_strata("run s.vol --surfaces out --resolution 20 -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"A.ply", "B.ply", "C.ply", "A__B.ply", "A__C.ply"})
+        EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+    EXPECT_FALSE(fs::exists(dir / "out" / "B__C.ply"));  // B and C never touch
+    // Each interface is a closed surface: VTK's feature edges find no boundary edge.
+    write_file(dir / "closed.py",
+               "import vtk, sys\n"
+               "for f in sys.argv[1:]:\n"
+               "    r = vtk.vtkPLYReader(); r.SetFileName(f); r.Update()\n"
+               "    c = vtk.vtkCleanPolyData(); c.SetInputConnection(r.GetOutputPort()); c.Update()\n"
+               "    e = vtk.vtkFeatureEdges(); e.SetInputConnection(c.GetOutputPort())\n"
+               "    e.BoundaryEdgesOn(); e.FeatureEdgesOff(); e.NonManifoldEdgesOn(); e.ManifoldEdgesOff(); e.Update()\n"
+               "    print(f, r.GetOutput().GetNumberOfCells(), e.GetOutput().GetNumberOfCells())\n");
+    auto v = run_command(std::string("'") + STRATA_PYTHON + "' closed.py out/A__B.ply out/A__C.ply", dir);
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+    std::istringstream lines(v.out);
+    std::string name;
+    long cells = 0, open = 0;
+    int count = 0;
+    while (lines >> name >> cells >> open) {
+        ++count;
+        EXPECT_GT(cells, 100) << name;
+        EXPECT_EQ(open, 0) << name;
+    }
+    EXPECT_EQ(count, 2) << v.out;
+}
+
+TEST(Realize, SameModelForAnyThreadCount) {
+    auto dir = temp_dir("threads");
+    write_file(dir / "s.vol", kShells);
+    ASSERT_EQ(run_strata("run s.vol -o one.vtu --threads 1 --resolution 24 -q", dir).exit_code, 0);
+    ASSERT_EQ(run_strata("run s.vol -o two.vtu --threads 2 --resolution 24 -q", dir).exit_code, 0);
+    std::string one = read_file(dir / "one.vtu"), two = read_file(dir / "two.vtu");
+    EXPECT_GT(one.size(), 10000u);
+    EXPECT_TRUE(one == two) << "the .vtu files differ between 1 and 2 threads";
+}
+
+TEST(Realize, NamedOutputsAndTheirErrors) {
+    auto dir = temp_dir("named");
+    write_file(dir / "s.vol", std::string(kShells) + "R = 3\n");
+    auto ok = run_strata("run s.vol -o S=named.msh --resolution 12 -q", dir);
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
+    EXPECT_TRUE(fs::exists(dir / "named.msh"));
+    auto not_model = run_strata("run s.vol -o R=r.vtu -q", dir);
+    EXPECT_EQ(not_model.exit_code, 64) << not_model.err;
+    EXPECT_NE(not_model.err.find("'R' is a integer, not a model"), std::string::npos) << not_model.err;
+    EXPECT_FALSE(fs::exists(dir / "r.vtu"));
+}
+
+TEST(Realize, ToolsStopWithALocatedNotImplementedError) {
+    auto dir = temp_dir("tool");
+    write_file(dir / "t.vol", std::string(kShells) + "HAMMER {\n  model = S\n}\n");
+    auto r = run_strata("run t.vol -o t.vtu --resolution 12", dir);
+    EXPECT_EQ(r.exit_code, 70);
+    EXPECT_EQ(r.err.substr(0, r.err.find('\n', r.err.find('\n', r.err.find('\n') + 1) + 1) + 1),
+              "t.vol:11:1: error: the tool 'HAMMER' is not implemented yet\n"
+              "    HAMMER {\n"
+              "    ^~~~~~~~\n");
+    EXPECT_FALSE(fs::exists(dir / "t.vtu"));
+    // check accepts the same script.
+    EXPECT_EQ(run_strata("check t.vol", dir).exit_code, 0);
+}
+
+TEST(Realize, ExteriorFillIsAnError) {
+    auto dir = temp_dir("fill");
+    write_file(dir / "f.vol",
+               "A = material { }\n"
+               "V = volume { distance_field = sphere { }\n"
+               "  layers = { exterior_layer { material = A thickness = fill } } }\n");
+    auto r = run_strata("run f.vol -o f.vtu", dir);
+    EXPECT_EQ(r.exit_code, 65);
+    EXPECT_EQ(r.err,
+              "f.vol:3:56: error: 'fill' is only allowed for interior layers\n"
+              "      layers = { exterior_layer { material = A thickness = fill } } }\n"
+              "                                                           ^~~~\n");
+    EXPECT_FALSE(fs::exists(dir / "f.vtu"));
+}
+
+TEST(Realize, MemoryLimitIsLocatedAndWritesNothing) {
+    auto dir = temp_dir("memory");
+    write_file(dir / "s.vol", kShells);
+    auto r = run_strata("run s.vol -o s.vtu --resolution 2000 --max-memory 64M", dir);
+    EXPECT_EQ(r.exit_code, 65) << r.err;
+    EXPECT_NE(r.err.find("s.vol:5:5: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "s.vtu"));
+}
+
+TEST(Realize, BrokenMeshIsLocatedAtItsSurfaceMesh) {
+    auto dir = temp_dir("broken");
+    write_file(dir / "junk.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    write_file(dir / "b.vol",
+               "A = material { }\n"
+               "V = volume {\n"
+               "  distance_field = surface_mesh { file = junk.obj }\n"
+               "  layers = { interior_layer { material = A thickness = fill } } }\n");
+    auto r = run_strata("run b.vol -o b.vtu", dir);
+    EXPECT_EQ(r.exit_code, 65) << r.err;
+    EXPECT_EQ(r.err.rfind("b.vol:3:20: error: ", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "b.vtu"));
+}
+
+}  // namespace
