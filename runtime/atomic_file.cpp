@@ -1,13 +1,13 @@
 #include "runtime/atomic_file.h"
 
-#include <atomic>
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <system_error>
 #include <unistd.h>
 
+#include <atomic>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+#include "runtime/atomic_output.h"
 #include "runtime/errors.h"
 
 namespace strata {
@@ -35,30 +35,13 @@ void publish_temporary(const std::string& temporary, const std::string& path) {
     }
 }
 
+// Stream writers fill a buffer; AtomicOutput (temp file, fsync, rename) publishes it.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
-    const std::string tmp = temporary_path_for(path);
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out)
-            throw RuntimeError(ErrorKind::CannotCreate,
-                               path + ": cannot create the file (" + std::string(std::strerror(errno)) + ")");
-        try {
-            fill(out);
-        } catch (...) {
-            out.close();
-            std::error_code ec;
-            std::filesystem::remove(tmp, ec);
-            throw;
-        }
-        out.flush();
-        if (!out) {
-            out.close();
-            std::error_code ec;
-            std::filesystem::remove(tmp, ec);
-            throw RuntimeError(ErrorKind::Io, path + ": write failed (disk full?)");
-        }
-    }
-    publish_temporary(tmp, path);
+    std::ostringstream buffer;
+    fill(buffer);
+    AtomicOutput out(path);
+    out << buffer.view();
+    out.commit();
 }
 
 }  // namespace strata

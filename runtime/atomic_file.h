@@ -1,6 +1,8 @@
 // Atomic output files: write next to the target under a temporary name,
 // then rename over it, so a failed or interrupted run never leaves a
-// half-written model behind.
+// half-written model behind. Writers that produce bytes use AtomicOutput
+// (runtime/atomic_output.h); this header adapts it to std::ostream writers
+// and to libraries that can only write by file name (OpenVDB).
 #pragma once
 #include <functional>
 #include <ostream>
