@@ -250,4 +250,22 @@ TEST(Realize, BrokenMeshIsLocatedAtItsSurfaceMesh) {
     EXPECT_FALSE(fs::exists(dir / "b.vtu"));
 }
 
+TEST(Realize, SaveThenLoadRoundTrips) {
+    auto dir = temp_dir("save-load");
+    write_file(dir / "s.vol", std::string(kShells) + "save {\n  model = S\n  file = saved.vtu\n}\n");
+    auto saved = run_strata("run s.vol --resolution 16 -q", dir);
+    ASSERT_EQ(saved.exit_code, 0) << saved.err;
+    ASSERT_TRUE(fs::exists(dir / "saved.vtu"));
+    write_file(dir / "l.vol", "M = load { file = saved.vtu }\n");
+    auto loaded = run_strata("run l.vol -o again.vtu -q", dir);
+    ASSERT_EQ(loaded.exit_code, 0) << loaded.err;
+    // The reloaded model is the same model: VTK sees the same cells, points,
+    // material names and per-material volumes in both files.
+    const std::string probe = "g.GetNumberOfCells(), g.GetNumberOfPoints(), names, [round(volume_of(k), 9) for k in range(len(names))]";
+    std::string a = vtk_eval(dir, "saved.vtu", probe), b = vtk_eval(dir, "again.vtu", probe);
+    EXPECT_FALSE(a.empty());
+    EXPECT_EQ(a, b);
+    EXPECT_NE(a.find("['A', 'B', 'C']"), std::string::npos) << a;
+}
+
 }  // namespace
