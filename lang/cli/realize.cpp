@@ -18,6 +18,7 @@
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_io.h"
+#include "runtime/progress.h"
 #include "runtime/render_png.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/volume_surface_field.h"
@@ -199,6 +200,7 @@ std::optional<std::pair<std::string, const DValue*>> last_model(const lang::Prog
 }
 
 void write_output(const TetModel& model, const std::string& path) {
+    Progress bar("writing", 1);  // shows the export's elapsed time on a terminal
     std::string ext = std::filesystem::path(path).extension().string();
     if (ext == ".png") {
         RenderOptions render;
@@ -208,11 +210,13 @@ void write_output(const TetModel& model, const std::string& path) {
     } else {
         write_model(model, path);
     }
+    bar.advance();
 }
 
 }  // namespace
 
 int realize_and_run(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags) {
+    if (options.verbosity == 0) Progress::set_enabled(false);
     try {
         Realizer realizer(program, options, diags);
         std::vector<OutputRequest> outputs = parse_outputs(options, program);
