@@ -22,7 +22,14 @@ struct LatticeOptions {
     // tiny and keeps the O(h^2) convergence; 0.1 raises the minimum dihedral
     // angle about tenfold (nested spheres, 40 cells: 0.42 -> 4.4 degrees)
     // at a cost in accuracy that no longer shrinks as h^2.
-    double snap = 1e-3;
+    // Default 0: snapping makes every vertex near a saddle of the field "on
+    // the level", and around an edge whose two ends are both on the level the
+    // tets can alternate inside/outside, pinching the boundary into a
+    // non-manifold edge (seen on the lumpy candy and the urban tree). Without
+    // snapping the boundary is the level set of a generic piecewise-linear
+    // function, a closed 2-manifold; the slivers it leaves are the mesh
+    // improvement step's job (paper §4.4).
+    double snap = 0;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;

@@ -19,7 +19,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   zlib1g-dev                           # PNG writer for the demo picture
   # real readers used by the round-trip tests
-  python3 python3-vtk9 gmsh tetgen
+  python3 python3-vtk9 python3-openvdb gmsh tetgen
 )
 
 missing=()
