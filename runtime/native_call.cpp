@@ -74,6 +74,18 @@ NativeCallError::NativeCallError(const NativeFunction& f, const std::string& pro
       line_(f.line),
       column_(f.column) {}
 
+namespace {
+// After any crash every call fails with the first crash's error.
+[[noreturn]] void throw_first_crash(const NativeModule& module) {
+    auto [function, problem] = module.first_crash();
+    throw NativeCallError(*function, problem);
+}
+[[noreturn]] void throw_crash(const NativeModule& module, const NativeFunction& fn, const std::string& problem) {
+    module.mark_crashed(&fn, problem);
+    throw_first_crash(module);
+}
+}  // namespace
+
 NativeCall::NativeCall(std::shared_ptr<const NativeModule> module, const NativeFunction& fn,
                        std::shared_ptr<const NativeEnvironment> env, std::vector<NativeArgValue> args)
     : module_(std::move(module)), fn_(&fn), env_holder_(std::move(env)), values_(std::move(args)) {
@@ -94,7 +106,7 @@ NativeCall::NativeCall(std::shared_ptr<const NativeModule> module, const NativeF
 }
 
 double NativeCall::scalar(const Vec3& p) const {
-    if (module_->crashed()) throw NativeCallError(*fn_, "is not called again after an earlier call crashed");
+    if (module_->crashed()) throw_first_crash(*module_);
     double xyz[3] = {p.x, p.y, p.z};
     double value = 0;
     char err[512];
@@ -102,8 +114,7 @@ double NativeCall::scalar(const Vec3& p) const {
     int rc = 0;
     auto body = [&] { rc = fn_->scalar(&env_, args_.data(), xyz, &value, err, sizeof err); };
     if (int sig = guarded(body)) {
-        module_->mark_crashed();
-        throw NativeCallError(*fn_, std::string("crashed: ") + fault_description(sig) + " at p = " +
+        throw_crash(*module_, *fn_, std::string("crashed: ") + fault_description(sig) + " at p = " +
                                         point_text(p.x, p.y, p.z));
     }
     if (rc != 0) throw NativeCallError(*fn_, "threw an exception at p = " + point_text(p.x, p.y, p.z) + ": " + err);
@@ -111,7 +122,7 @@ double NativeCall::scalar(const Vec3& p) const {
 }
 
 void NativeCall::scalar_row(double x0, double y, double z, double h, std::size_t n, float* out) const {
-    if (module_->crashed()) throw NativeCallError(*fn_, "is not called again after an earlier call crashed");
+    if (module_->crashed()) throw_first_crash(*module_);
     volatile std::size_t cursor = 0;
     char err[512];
     err[0] = '\0';
@@ -120,14 +131,13 @@ void NativeCall::scalar_row(double x0, double y, double z, double h, std::size_t
     int sig = guarded(body);
     double x = x0 + static_cast<double>(cursor) * h;
     if (sig) {
-        module_->mark_crashed();
-        throw NativeCallError(*fn_, std::string("crashed: ") + fault_description(sig) + " at p = " + point_text(x, y, z));
+        throw_crash(*module_, *fn_, std::string("crashed: ") + fault_description(sig) + " at p = " + point_text(x, y, z));
     }
     if (rc != 0) throw NativeCallError(*fn_, "threw an exception at p = " + point_text(x, y, z) + ": " + err);
 }
 
 MaterialId NativeCall::substance(const Vec3& p) const {
-    if (module_->crashed()) throw NativeCallError(*fn_, "is not called again after an earlier call crashed");
+    if (module_->crashed()) throw_first_crash(*module_);
     double xyz[3] = {p.x, p.y, p.z};
     MaterialId id = kNoMaterial;
     char err[512];
@@ -146,8 +156,7 @@ MaterialId NativeCall::substance(const Vec3& p) const {
         }
     };
     if (int sig = guarded(body)) {
-        module_->mark_crashed();
-        throw NativeCallError(*fn_, std::string("crashed: ") + fault_description(sig) + " at p = " +
+        throw_crash(*module_, *fn_, std::string("crashed: ") + fault_description(sig) + " at p = " +
                                         point_text(p.x, p.y, p.z));
     }
     if (rc != 0) throw NativeCallError(*fn_, "threw an exception at p = " + point_text(p.x, p.y, p.z) + ": " + err);
@@ -164,8 +173,7 @@ Box NativeCall::bounds() const {
     int rc = 0;
     auto body = [&] { rc = b->bounds_fn(&env_, bounds_args_.data(), lo, hi, err, sizeof err); };
     if (int sig = guarded(body)) {
-        module_->mark_crashed();
-        throw NativeCallError(*b, std::string("crashed: ") + fault_description(sig));
+        throw_crash(*module_, *b, std::string("crashed: ") + fault_description(sig));
     }
     if (rc != 0) throw NativeCallError(*b, std::string("threw an exception: ") + err);
     Box box{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};

@@ -18,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -92,8 +93,21 @@ public:
 
     // Set after a call crashed: the abandoned frames may have left the
     // module's state broken, so later calls fail at once.
-    void mark_crashed() const { crashed_.store(true, std::memory_order_relaxed); }
-    bool crashed() const { return crashed_.load(std::memory_order_relaxed); }
+    // The first crash is kept: every later call reports that same one, so the
+    // error a run prints does not depend on which thread lost the race.
+    void mark_crashed(const NativeFunction* function, const std::string& problem) const {
+        std::lock_guard<std::mutex> lock(crash_mutex_);
+        if (!crashed_.load(std::memory_order_relaxed)) {
+            crash_function_ = function;
+            crash_problem_ = problem;
+            crashed_.store(true, std::memory_order_release);
+        }
+    }
+    bool crashed() const { return crashed_.load(std::memory_order_acquire); }
+    std::pair<const NativeFunction*, std::string> first_crash() const {
+        std::lock_guard<std::mutex> lock(crash_mutex_);
+        return {crash_function_, crash_problem_};
+    }
 
     // The key a set of functions would be cached under (for tests).
     static std::string cache_key(const std::vector<NativeFunctionSource>& functions,
@@ -114,6 +128,9 @@ private:
     std::string source_path_;
     double compile_seconds_ = 0;
     mutable std::atomic<bool> crashed_{false};
+    mutable std::mutex crash_mutex_;
+    mutable const NativeFunction* crash_function_ = nullptr;
+    mutable std::string crash_problem_;
 };
 
 // The host's function table (runtime/native_host.cpp).

@@ -493,14 +493,17 @@ float THROWS(Vec3f &p) {
         EXPECT_NE(std::string(e.what()).find("crashed: arithmetic exception"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("(SIGFPE)"), std::string::npos) << e.what();
     }
-    // After a crash the module is not trusted again.
+    // After a crash the module is not trusted again: every later call, of any
+    // function, reports the first crash (whichever worker thread hit it).
     try {
         segv->eval({0.5, 0.25, 0});
         FAIL();
     } catch (const NativeCallError& e) {
-        EXPECT_EQ(std::string(e.what()),
-                  "C++ function 'CRASHY' is not called again after an earlier call crashed (defined at "
-                  "crash.vol:4:1)");
+        EXPECT_EQ(e.function(), "DIVIDE");
+        EXPECT_EQ(std::string(e.what()).rfind("C++ function 'DIVIDE' crashed: arithmetic exception, e.g. integer division by zero (SIGFPE) at p = (", 0),
+                  0u)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("(defined at crash.vol:7:1)"), std::string::npos) << e.what();
     }
 }
 
