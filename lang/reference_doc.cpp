@@ -91,7 +91,9 @@ std::string reference_markdown() {
                 std::string extra = constraint(p);
                 if (!extra.empty()) doc += " (" + extra + ")";
                 o << "| `" << param_display_name(p) << "` | " << param_type_text(p) << " | "
-                  << (p.kind == ParamKind::Default ? "`" + default_column(p) + "`" : default_column(p)) << " | "
+                  << (p.kind == ParamKind::Default ? std::string(1, '`').append(default_column(p)).append(1, '`')
+                                                   : default_column(p))
+                  << " | "
                   << doc << " |\n";
             }
             o << "\n";

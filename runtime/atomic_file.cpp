@@ -21,9 +21,10 @@ std::string temporary_path_for(const std::string& path) {
     if (!fs::is_directory(dir, ec))
         throw RuntimeError(ErrorKind::CannotCreate, path + ": cannot create the file: folder '" + dir.string() +
                                                         "' does not exist");
-    return (dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                   std::to_string(counter++)))
-        .string();
+    std::string name = ".";  // appended, not concatenated: GCC 12's -Wrestrict misfires on "." + string
+    name.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+    name.append("_").append(std::to_string(counter++));
+    return (dir / name).string();
 }
 
 void publish_temporary(const std::string& temporary, const std::string& path) {

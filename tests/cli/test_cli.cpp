@@ -23,7 +23,7 @@ struct Dir {
     fs::path path = test::temp_dir("cli");
     std::string file(const std::string& name, const std::string& text) {
         test::write_file(path / name, text);
-        return "'" + (path / name).string() + "'";
+        return std::string(1, '\'').append((path / name).string()).append(1, '\'');
     }
 };
 

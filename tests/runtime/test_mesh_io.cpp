@@ -375,7 +375,9 @@ TEST(MeshIo, SharedMeshesHaveTheDocumentedCounts) {
         EXPECT_EQ(d.boundary_edges, s.boundary_edges) << s.file;
         EXPECT_EQ(d.nonmanifold_edges, 0u) << s.file;
         EXPECT_EQ(d.closed_manifold(), s.boundary_edges == 0) << s.file << ": " << d.describe();
-        if (s.boundary_edges == 0) EXPECT_GT(m.signed_volume(), 0) << s.file;
+        if (s.boundary_edges == 0) {
+            EXPECT_GT(m.signed_volume(), 0) << s.file;
+        }
     }
     // bun_zipper carries per-vertex confidence, kept as quality.
     STRATA_SKIP_WITHOUT(zipper, "scans/bun_zipper.ply");
