@@ -11,6 +11,7 @@
 // the analytic volume and the interface Hausdorff distance to the true
 // spheres (sampled interface points, both ways for the mesh side), in units
 // of the lattice spacing h.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -93,6 +94,70 @@ double sphere_hausdorff(const TetModel& m) {
     return worst;
 }
 
+// Diagnostics (BENCH_QUALITY_WORST=n): the n worst tets by min dihedral,
+// with how many of their vertices lie on interfaces and how many faces do.
+void print_worst(const TetModel& m, int n) {
+    std::vector<int> iface(m.num_vertices(), 0);
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int f = 0; f < 4; ++f) {
+            int32_t o = m.neighbors[t][f];
+            if (o >= 0 && m.tet_material[o] == m.tet_material[t]) continue;
+            for (int i = 0; i < 3; ++i) iface[m.tets[t][kTetFaces[f][i]]] = 1;
+        }
+    std::vector<std::pair<double, int32_t>> w;
+    for (int32_t t = 0; t < m.num_tets(); ++t) {
+        const Tet& k = m.tets[t];
+        w.push_back({tet_dihedral_range(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]).min_deg, t});
+    }
+    std::sort(w.begin(), w.end());
+    for (int i = 0; i < n && i < static_cast<int>(w.size()); ++i) {
+        int32_t t = w[i].second;
+        const Tet& k = m.tets[t];
+        int iv = 0, ifc = 0;
+        for (int32_t v : k) iv += iface[v];
+        double min_face_angle = 180;
+        for (int f = 0; f < 4; ++f) {
+            int32_t o = m.neighbors[t][f];
+            bool on = o < 0 || m.tet_material[o] != m.tet_material[t];
+            ifc += on;
+            if (!on) continue;
+            for (int i = 0; i < 3; ++i) {
+                Vec3 a = m.positions[k[kTetFaces[f][i]]], b = m.positions[k[kTetFaces[f][(i + 1) % 3]]],
+                     c = m.positions[k[kTetFaces[f][(i + 2) % 3]]];
+                double ang = std::acos(std::clamp(dot(normalize(b - a), normalize(c - a)), -1.0, 1.0)) * 180 / M_PI;
+                min_face_angle = std::min(min_face_angle, ang);
+            }
+        }
+        DihedralRange d = tet_dihedral_range(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]);
+        std::fprintf(stderr, "    tet %d mat %d: dihedral %.2f..%.1f, solid %.4f, %d interface vertices, %d interface faces (min angle %.1f)\n", t,
+                     m.tet_material[t], d.min_deg, d.max_deg,
+                     tet_min_solid_angle(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]), iv, ifc, min_face_angle);
+    }
+}
+
+// BENCH_TG="Y q1.414 d12 O4" overrides TetGen options (experiments).
+TetgenOptions tetgen_env() {
+    TetgenOptions o;
+    o.progress = false;
+    if (const char* e = std::getenv("BENCH_TG")) {
+        std::string s = e;
+        auto num = [&](char c, double& x) {
+            auto p = s.find(c);
+            if (p != std::string::npos) x = std::atof(s.c_str() + p + 1);
+        };
+        if (s.find('Y') != std::string::npos) o.preserve_surfaces = true;
+        if (s.find('N') != std::string::npos) o.preserve_surfaces = false;
+        if (s.find('R') != std::string::npos) o.remesh_surfaces = false;
+        num('t', o.surface_tolerance);
+        double opt = o.optimize_level;
+        num('q', o.radius_edge);
+        num('d', o.min_dihedral_deg);
+        num('O', opt);
+        o.optimize_level = static_cast<int>(opt);
+    }
+    return o;
+}
+
 Row measure(const std::string& model, const std::string& mesher, const TetModel& m, double seconds) {
     Row r;
     r.model = model;
@@ -102,15 +167,27 @@ Row measure(const std::string& model, const std::string& mesher, const TetModel&
     r.q = measure_quality(m);
     r.under10 = count_tets_below_dihedral(m, 10.0);
     r.conforming = check_model(m).conforming();
+    if (const char* e = std::getenv("BENCH_QUALITY_WORST")) print_worst(m, std::atoi(e));
     return r;
+}
+
+std::string percent(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f %%", x * 100);
+    return b;
+}
+std::string in_h(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f h", x);
+    return b;
 }
 
 void print(const Row& r) {
     std::printf("| %-10s | %-22s | %8zu | %7.2f | %6.2f | %6.1f | %6zu | %5.3f | %s | %s | %s |\n", r.model.c_str(),
                 r.mesher.c_str(), r.tets, r.seconds, r.q.min_dihedral_deg, r.q.max_dihedral_deg, r.under10,
                 r.q.mean_radius_ratio, r.conforming ? "yes" : "NO ",
-                std::isfinite(r.volume_error) ? (std::to_string(r.volume_error * 100).substr(0, 5) + " %").c_str() : "  -    ",
-                std::isfinite(r.hausdorff_h) ? (std::to_string(r.hausdorff_h).substr(0, 5) + " h").c_str() : "  -    ");
+                std::isfinite(r.volume_error) ? percent(r.volume_error).c_str() : "  -    ",
+                std::isfinite(r.hausdorff_h) ? in_h(r.hausdorff_h).c_str() : "  -    ");
     std::fflush(stdout);
 }
 
@@ -125,7 +202,7 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
     extra(base, lattice);
     print(base);
 
-    {
+    if (!std::getenv("BENCH_QUALITY_NO_IMPROVE")) {
         TetModel m = lattice;
         ImproveOptions o;
         o.progress = false;
@@ -135,6 +212,15 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         Row r = measure(name, "lattice+improve", m, lattice_seconds + seconds_since(t0));
         extra(r, m);
         print(r);
+        if (std::getenv("BENCH_QUALITY_TETGEN_IMPROVED")) {
+            TetgenOptions to = tetgen_env();
+            TetgenStats ts;
+            auto t1 = std::chrono::steady_clock::now();
+            TetModel g = mesh_tetgen(m, to, &ts);
+            Row rg = measure(name, "improve+tetgen", g, r.seconds + seconds_since(t1));
+            extra(rg, g);
+            print(rg);
+        }
         std::fprintf(stderr, "  improve: %zu -> %zu tets, flips 23/32/22/44 %zu/%zu/%zu/%zu, collapses %zu, smooths %zu, passes %d, %.2fs\n",
                      st.tets_before, st.tets_after, st.flips_23, st.flips_32, st.flips_22, st.flips_44, st.collapses,
                      st.smooths, st.passes, st.seconds);
@@ -156,13 +242,27 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
                      st.final_interface_tolerance, st.seconds);
     }
     if (!std::getenv("BENCH_QUALITY_NO_TETGEN")) {
-        TetgenOptions o;
+        TetgenOptions o = tetgen_env();
         auto t0 = std::chrono::steady_clock::now();
         try {
-            TetModel m = mesh_tetgen(lattice, o);
+            TetgenStats ts;
+            TetModel m = mesh_tetgen(lattice, o, &ts);
             Row r = measure(name, "tetgen", m, lattice_seconds + seconds_since(t0));
             extra(r, m);
             print(r);
+            std::fprintf(stderr, "  tetgen: %zu surface triangles, %zu regions, surfaces %s (min angle %.1f -> %.1f deg), %.2fs\n",
+                         ts.input_triangles, ts.regions, ts.remeshed ? "cleaned" : "as is",
+                         ts.surface_min_angle_before_deg, ts.surface_min_angle_deg, ts.seconds);
+            ImproveOptions io;
+            io.progress = false;
+            auto t1 = std::chrono::steady_clock::now();
+            ImproveStats is = improve_mesh(m, io);
+            Row ri = measure(name, "tetgen+improve", m, r.seconds + seconds_since(t1));
+            extra(ri, m);
+            print(ri);
+            std::fprintf(stderr, "  improve: %zu -> %zu tets, flips 23/32/22/44 %zu/%zu/%zu/%zu, removals %zu, collapses %zu, smooths %zu, passes %d, %.2fs\n",
+                         is.tets_before, is.tets_after, is.flips_23, is.flips_32, is.flips_22, is.flips_44, is.edge_removals,
+                         is.collapses, is.smooths, is.passes, is.seconds);
         } catch (const std::exception& e) {
             std::printf("| %-10s | tetgen                 | failed: %s\n", name.c_str(), e.what());
         }

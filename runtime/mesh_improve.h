@@ -59,6 +59,7 @@ struct ImproveStats {
     std::size_t tets_before = 0, tets_after = 0;
     std::size_t vertices_before = 0, vertices_after = 0;
     std::size_t flips_23 = 0, flips_32 = 0, flips_22 = 0, flips_44 = 0;
+    std::size_t edge_removals = 0;  // other edge removals: larger rings, interface and boundary flips, caps
     std::size_t collapses = 0, smooths = 0;
     int passes = 0;
     double final_interface_tolerance = 0;  // in units of h

@@ -317,8 +317,9 @@ bool MeshWork::near_reference(const Vec3& p, Label label) const {
 bool MeshWork::new_face_ok(const std::array<Vec3, 3>& o, const std::array<Vec3, 3>& n, Label label) const {
     Vec3 no = cross(o[1] - o[0], o[2] - o[0]), nn = cross(n[1] - n[0], n[2] - n[0]);
     double lo = length(no), ln = length(nn);
-    if (!(ln > 1e-12 * h * h)) return false;
-    if (lo > 1e-12 * h * h && dot(no, nn) < cos_normal * lo * ln) return false;
+    if (!(ln > 1e-10 * h * h)) return false;
+    // an old sliver triangle far smaller than the new one has no meaningful normal
+    if (lo >= 0.05 * ln && dot(no, nn) < cos_normal * lo * ln) return false;
     const Vec3 samples[4] = {(n[0] + n[1] + n[2]) / 3.0, (n[0] + n[1]) * 0.5, (n[1] + n[2]) * 0.5, (n[2] + n[0]) * 0.5};
     for (const Vec3& p : samples)
         if (!near_reference(p, label)) return false;

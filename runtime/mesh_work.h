@@ -93,6 +93,7 @@ public:
     int32_t add_tet(const Tet& t, MaterialId m, const TetParams* p);
     void kill_tet(int32_t t);
     double score(const Tet& t) const;  // Quality of a tet (0 if not positive)
+    double quality_at(int32_t t) const { return score(tets[t]); }  // at the current positions
     double volume(const Tet& t) const {
         return signed_volume(pos[t[0]], pos[t[1]], pos[t[2]], pos[t[3]]);
     }

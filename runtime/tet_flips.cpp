@@ -71,15 +71,75 @@ bool MeshWork::try_face_flip(int32_t t, int f, ImproveStats& st) {
     return true;
 }
 
+namespace {
+
+// Best triangulation of a polygon P[0..s-1] (closed by the edge P[s-1]P[0])
+// by Klincsek's dynamic programme: maximises the minimum over triangles of
+// tri(i, k, j), i < k < j. Returns -inf if every triangulation is refused.
+struct PolygonTriangulation {
+    double value = -INFINITY;
+    std::vector<std::array<int, 3>> tris;  // polygon indices, i < k < j
+};
+
+template <class TriScore, class DiagonalOk>
+PolygonTriangulation triangulate_polygon(int s, const TriScore& tri, const DiagonalOk& diagonal_ok) {
+    PolygonTriangulation r;
+    if (s < 3) {
+        r.value = INFINITY;  // nothing to fill
+        return r;
+    }
+    std::vector<double> best(s * s, INFINITY);
+    std::vector<int> split(s * s, -1);
+    auto at = [&](int i, int j) -> double& { return best[i * s + j]; };
+    for (int len = 2; len < s; ++len)
+        for (int i = 0; i + len < s; ++i) {
+            const int j = i + len;
+            double b = -INFINITY;
+            int arg = -1;
+            if (j - i < s - 1 && !diagonal_ok(i, j)) {
+                at(i, j) = -INFINITY;
+                continue;
+            }
+            for (int k = i + 1; k < j; ++k) {
+                double v = std::min({at(i, k), at(k, j), tri(i, k, j)});
+                if (v > b) b = v, arg = k;
+            }
+            at(i, j) = b;
+            split[i * s + j] = arg;
+        }
+    r.value = at(0, s - 1);
+    if (!(r.value > -INFINITY)) return r;
+    std::vector<std::pair<int, int>> stack{{0, s - 1}};
+    while (!stack.empty()) {
+        auto [i, j] = stack.back();
+        stack.pop_back();
+        if (j - i < 2) continue;
+        int k = split[i * s + j];
+        r.tris.push_back({i, k, j});
+        stack.push_back({i, k});
+        stack.push_back({k, j});
+    }
+    return r;
+}
+
+}  // namespace
+
 bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
+    // Edge removal (Shewchuk 2002): the tets around a-b are replaced by a
+    // triangulation of the ring of their other vertices, each ring triangle
+    // (x, y, z) coned to a and to b. Around an interface edge each
+    // material's side of the ring is triangulated on its own, both closed by
+    // the new edge between the two interface faces' far vertices; a side
+    // holding a single tet gives it up to the other side (the interface
+    // moves across it). On the outer boundary the ring is open and the new
+    // edge joins its ends.
     const int32_t a = tets[t][kTetEdges[e][0]], b = tets[t][kTetEdges[e][1]];
-    // The tets around a-b and the ring of their other vertices, oriented so
-    // that every (a, b, x, next[x]) is positive.
-    int32_t around[4], from[4], to[4];
+    constexpr int kMax = 8;
+    int32_t around[kMax], from[kMax], to[kMax];
     int k = 0;
     for (int32_t s : vt[a]) {
         if (!tet_has(tets[s], b)) continue;
-        if (k == 4) return false;
+        if (k == kMax) return false;
         int32_t o[2], n = 0;
         for (int32_t x : tets[s])
             if (x != a && x != b) o[n++] = x;
@@ -87,8 +147,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         around[k] = s, from[k] = o[0], to[k] = o[1];
         ++k;
     }
-    if (k < 2) return false;
-    // walk the ring: start at a vertex nobody points to (open ring) or at from[0]
+    // walk the ring: from a vertex nobody points to (open ring), or from[0]
     int start = 0;
     bool open = false;
     for (int i = 0; i < k; ++i) {
@@ -96,156 +155,165 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         for (int j = 0; j < k; ++j) pointed |= to[j] == from[i];
         if (!pointed) start = i, open = true;
     }
-    int32_t ring[5];
-    MaterialId rm[4];   // material of the tet (a, b, ring[i], ring[i+1])
-    int32_t rt[4];
-    int n = 0, cur = start;
-    for (int step = 0; step < k; ++step) {
-        ring[n] = from[cur];
-        rm[n] = mat[around[cur]];
-        rt[n] = around[cur];
-        ++n;
+    if (k == 0) return false;
+    int32_t ring[kMax + 1] = {}, rt[kMax] = {};
+    MaterialId rm[kMax];  // material of the tet (a, b, ring[i], ring[i+1])
+    for (int step = 0, cur = start; step < k; ++step) {
+        if (cur < 0) return false;  // not a single fan around the edge
+        ring[step] = from[cur];
+        rm[step] = mat[around[cur]];
+        rt[step] = around[cur];
+        if (step + 1 == k) ring[k] = to[cur];
         int next = -1;
         for (int j = 0; j < k; ++j)
             if (from[j] == to[cur]) next = j;
-        if (step + 1 < k && next < 0) return false;  // not a single fan (invalid around this edge)
-        if (step + 1 == k) ring[n] = to[cur];
         cur = next;
     }
-    if (!open && ring[n] != ring[0]) return false;
-    const int nr = open ? k + 1 : k;  // ring vertices
+    if (!open && ring[k] != ring[0]) return false;
+    const int nr = open ? k + 1 : k;
+
+    // The sides: runs of one material along the ring.
+    struct Side {
+        int first = 0, count = 0;  // tets ring[first .. first+count-1] (mod k)
+        MaterialId m = kNoMaterial;
+    };
+    std::vector<Side> sides;
+    if (open) {
+        for (int i = 1; i < k; ++i)
+            if (rm[i] != rm[0]) return false;  // an edge where interfaces meet the boundary
+        sides.push_back({0, k, rm[0]});
+    } else {
+        int changes = 0, c0 = -1;
+        for (int i = 0; i < k; ++i)
+            if (rm[i] != rm[(i + k - 1) % k]) ++changes, c0 = c0 < 0 ? i : c0;
+        if (changes == 0) {
+            sides.push_back({0, k, rm[0]});
+        } else if (changes == 2) {
+            int c1 = -1;
+            for (int i = c0 + 1; i < k; ++i)
+                if (rm[i] != rm[i - 1]) c1 = i;
+            sides.push_back({c0, c1 - c0, rm[c0]});
+            sides.push_back({c1, k - (c1 - c0), rm[c1 % k]});
+        } else {
+            return false;  // interfaces meet at this edge
+        }
+    }
+    const bool interior = !open && sides.size() == 1;
+    const bool moves_interface = !interior;
+    if (interior && k < 3) return false;
     double before = INFINITY;
     for (int i = 0; i < k; ++i) before = std::min(before, quality[around[i]]);
 
-    // Candidate triangulations of the ring: each triangle (x, y, z) in ring
-    // order gives tets (x, y, z, b) and (x, z, y, a), of the material of the
-    // ring tets it covers.
-    struct Candidate {
-        int ntri = 0;
-        std::array<std::array<int32_t, 3>, 2> tri;
-        std::array<MaterialId, 2> m;
-        int32_t diag0 = -1, diag1 = -1;  // new edge (4->4 and 2->2), or -1
-    };
-    std::vector<Candidate> cands;
-    if (!open && k == 3) {
-        if (rm[0] != rm[1] || rm[1] != rm[2]) return false;
-        if (has_face(ring[0], ring[1], ring[2])) return false;
-        Candidate c;
-        c.ntri = 1;
-        c.tri[0] = {ring[0], ring[1], ring[2]};
-        c.m[0] = rm[0];
-        cands.push_back(c);
-    } else if (!open && k == 4) {
-        for (int d = 0; d < 2; ++d) {
-            if (rm[d] != rm[d + 1] || rm[(d + 2) % 4] != rm[(d + 3) % 4]) continue;
-            Candidate c;
-            c.ntri = 2;
-            c.tri[0] = {ring[d], ring[d + 1], ring[d + 2]};
-            c.tri[1] = {ring[d + 2], ring[(d + 3) % 4], ring[d]};
-            c.m = {rm[d], rm[(d + 2) % 4]};
-            c.diag0 = ring[d], c.diag1 = ring[d + 2];
-            cands.push_back(c);
+    // the new edge of an interface or boundary flip, and whether it is allowed
+    int32_t c = -1, d = -1;
+    if (moves_interface) {
+        c = ring[sides[0].first];
+        d = open ? ring[k] : ring[(sides[0].first + sides[0].count) % k];
+        bool single = false;
+        for (const Side& sd : sides) single |= sd.count == 1;
+        if (!single) {
+            if (has_edge(c, d)) return false;
+        } else {
+            // a side gives up its only tet, whose edge c-d then lies on the
+            // interface: it must not lie on one already
+            std::vector<StarFace> fc;
+            star_faces(c, fc);
+            for (const StarFace& f : fc)
+                if ((f.key[0] == d || f.key[1] == d || f.key[2] == d) && f.interface(mat)) return false;
+            if (open && k == 1 && sides.size() == 1) {
+                // removing the only tet must leave its region's other tets
+                // at a and b (else a or b would be left dangling)
+                if (vt[a].size() < 2 || vt[b].size() < 2) return false;
+            }
         }
-    } else if (open && k == 2) {
-        if (rm[0] != rm[1]) return false;
-        Candidate c;
-        c.ntri = 1;
-        c.tri[0] = {ring[0], ring[1], ring[2]};
-        c.m[0] = rm[0];
-        c.diag0 = ring[0], c.diag1 = ring[2];
-        cands.push_back(c);
-    } else {
-        return false;
     }
+
+    // triangulate each side
+    struct Built {
+        std::vector<Tet> tets;
+        std::vector<MaterialId> mats;
+        double value = INFINITY;
+    } built;
+    for (const Side& sd : sides) {
+        std::vector<int32_t> P;
+        const int nv = interior ? k : sd.count + 1;
+        for (int i = 0; i < nv; ++i) P.push_back(ring[(sd.first + i) % (open ? k + 1 : k)]);
+        if (interior) P.resize(k);
+        // a side of one tet has nothing to fill: its tet goes to the other side
+        if (nv == 2) continue;
+        const int s = static_cast<int>(P.size());
+        std::vector<signed char> diag(s * s, -1);  // cached "new edge allowed"
+        auto diagonal_ok = [&](int i, int j) {
+            signed char& x = diag[i * s + j];
+            if (x < 0) x = has_edge(P[i], P[j]) ? 0 : 1;
+            return x == 1;
+        };
+        auto tri = [&](int i, int kk, int j) -> double {
+            Tet t1{P[i], P[kk], P[j], b}, t2{P[i], P[j], P[kk], a};
+            if (!(volume(t1) > vol_eps) || !(volume(t2) > vol_eps)) return -INFINITY;
+            return std::min(score(t1), score(t2));
+        };
+        PolygonTriangulation pt = triangulate_polygon(s, tri, diagonal_ok);
+        if (!(pt.value > before + kGain)) return false;
+        built.value = std::min(built.value, pt.value);
+        for (const auto& x : pt.tris) {
+            built.tets.push_back({P[x[0]], P[x[1]], P[x[2]], b});
+            built.tets.push_back({P[x[0]], P[x[2]], P[x[1]], a});
+            built.mats.push_back(sd.m);
+            built.mats.push_back(sd.m);
+        }
+        // a one-tet side's tet joins the other side
+    }
+    if (!(built.value > before + kGain)) return false;
     (void)nr;
 
-    int best = -1;
-    double best_after = before + kGain;
-    std::array<Tet, 4> best_tets{};
-    std::array<MaterialId, 4> best_mats{};
-    std::vector<std::pair<MaterialId, double>> best_delta;
-    for (int ci = 0; ci < static_cast<int>(cands.size()); ++ci) {
-        const Candidate& c = cands[ci];
-        if (c.diag0 >= 0 && has_edge(c.diag0, c.diag1)) continue;
-        std::array<Tet, 4> nt;
-        std::array<MaterialId, 4> nm;
-        double after = INFINITY;
-        bool ok = true;
-        std::vector<std::pair<MaterialId, double>> delta;
-        for (int i = 0; i < c.ntri && ok; ++i) {
-            const auto& x = c.tri[i];
-            nt[2 * i] = {x[0], x[1], x[2], b};
-            nt[2 * i + 1] = {x[0], x[2], x[1], a};
-            nm[2 * i] = nm[2 * i + 1] = c.m[i];
-            for (int j = 0; j < 2; ++j) {
-                double v = volume(nt[2 * i + j]);
-                if (!(v > vol_eps)) ok = false;
-                delta.push_back({c.m[i], v});
-                after = std::min(after, score(nt[2 * i + j]));
-            }
+    std::vector<std::pair<MaterialId, double>> delta;
+    if (moves_interface) {
+        for (std::size_t i = 0; i < built.tets.size(); ++i) delta.push_back({built.mats[i], volume(built.tets[i])});
+        for (int i = 0; i < k; ++i) delta.push_back({rm[i], -volume(tets[rt[i]])});
+        if (!volume_ok(delta)) return false;
+        const Label label = make_label(sides[0].m, open ? kNoMaterial : sides[1].m);
+        // orient every triangle away from the first side: a point inside it
+        const Tet& t0 = tets[rt[sides[0].first]];
+        const Vec3 inside = (pos[t0[0]] + pos[t0[1]] + pos[t0[2]] + pos[t0[3]]) / 4.0;
+        auto oriented = [&](int32_t x, int32_t y, int32_t z) {
+            std::array<Vec3, 3> tr{pos[x], pos[y], pos[z]};
+            if (dot(cross(tr[1] - tr[0], tr[2] - tr[0]), inside - tr[0]) > 0) std::swap(tr[1], tr[2]);
+            return tr;
+        };
+        const std::array<Vec3, 3> old_tris[2] = {oriented(a, b, c), oriented(a, b, d)};
+        const std::array<Vec3, 3> new_tris[2] = {oriented(c, d, a), oriented(c, d, b)};
+        for (const auto& nt : new_tris) {
+            const Vec3 nn = cross(nt[1] - nt[0], nt[2] - nt[0]);
+            auto facing = [&](const std::array<Vec3, 3>& o) { return dot(cross(o[1] - o[0], o[2] - o[0]), nn); };
+            const auto& o = facing(old_tris[0]) >= facing(old_tris[1]) ? old_tris[0] : old_tris[1];
+            if (!new_face_ok(o, nt, label)) return false;
         }
-        if (!ok || !(after > best_after)) continue;
-        // Interface moved? (2->2 on the outer boundary, 4->4 across materials)
-        const bool boundary_flip = open;
-        const bool interface_flip = !open && k == 4 && c.m[0] != c.m[1];
-        if (boundary_flip || interface_flip) {
-            for (int i = 0; i < k; ++i) delta.push_back({rm[i], -volume(tets[rt[i]])});
-            if (!volume_ok(delta)) continue;
-            const Label label = make_label(c.m[0], boundary_flip ? kNoMaterial : c.m[1]);
-            // A point on the first material's side orients every triangle
-            // away from it: the ring vertex between the two old faces.
-            const int32_t p = c.tri[0][1];
-            auto oriented = [&](int32_t x, int32_t y, int32_t z) {
-                std::array<Vec3, 3> tr{pos[x], pos[y], pos[z]};
-                if (dot(cross(tr[1] - tr[0], tr[2] - tr[0]), pos[p] - tr[0]) > 0) std::swap(tr[1], tr[2]);
-                return tr;
-            };
-            const std::array<Vec3, 3> old_tris[2] = {oriented(a, b, c.diag0), oriented(a, b, c.diag1)};
-            const std::array<Vec3, 3> new_tris[2] = {oriented(c.diag0, c.diag1, a), oriented(c.diag0, c.diag1, b)};
-            for (const auto& nt_ : new_tris) {
-                // compare with the nearer-facing old triangle
-                const auto& o = dot(cross(old_tris[0][1] - old_tris[0][0], old_tris[0][2] - old_tris[0][0]),
-                                    cross(nt_[1] - nt_[0], nt_[2] - nt_[0])) >=
-                                        dot(cross(old_tris[1][1] - old_tris[1][0], old_tris[1][2] - old_tris[1][0]),
-                                            cross(nt_[1] - nt_[0], nt_[2] - nt_[0]))
-                                    ? old_tris[0]
-                                    : old_tris[1];
-                if (!new_face_ok(o, nt_, label)) ok = false;
-            }
-            // the old edge's midpoint stays near the new surface
-            const Vec3 mid = (pos[a] + pos[b]) * 0.5;
-            double dist = std::min(point_triangle_distance(mid, new_tris[0][0], new_tris[0][1], new_tris[0][2]),
-                                   point_triangle_distance(mid, new_tris[1][0], new_tris[1][1], new_tris[1][2]));
-            if (dist > tol * h) ok = false;
-            if (!ok) continue;
-        } else {
-            delta.clear();
-        }
-        best = ci;
-        best_after = after;
-        best_tets = nt;
-        best_mats = nm;
-        best_delta = delta;
+        const Vec3 mid = (pos[a] + pos[b]) * 0.5;
+        double dist = std::min(point_triangle_distance(mid, new_tris[0][0], new_tris[0][1], new_tris[0][2]),
+                               point_triangle_distance(mid, new_tris[1][0], new_tris[1][1], new_tris[1][2]));
+        if (dist > tol * h) return false;
     }
-    if (best < 0) return false;
-    const Candidate& c = cands[best];
-    const TetParams p = has_params ? params[t] : TetParams{};
-    std::array<TetParams, 4> ps;
+
+    std::vector<TetParams> ps(k);
     for (int i = 0; i < k; ++i) ps[i] = has_params ? params[rt[i]] : TetParams{};
-    for (int i = 0; i < k; ++i) kill_tet(around[i]);
     ++clock;
-    for (int i = 0; i < 2 * c.ntri; ++i) {
-        // parameters from an old tet of the same material
-        const TetParams* q = &p;
-        for (int j = 0; j < k; ++j)
-            if (rm[j] == best_mats[i]) q = &ps[j];
-        add_tet(best_tets[i], best_mats[i], q);
-        touch_tet(best_tets[i]);
+    for (int i = 0; i < k; ++i) {
+        touch_tet(tets[rt[i]]);
+        kill_tet(rt[i]);
     }
-    apply_volume(best_delta);
-    if (open) ++st.flips_22;
-    else if (k == 3) ++st.flips_32;
-    else ++st.flips_44;
+    for (std::size_t i = 0; i < built.tets.size(); ++i) {
+        const TetParams* q = &ps[0];  // parameters from an old tet of the same material
+        for (int j = 0; j < k; ++j)
+            if (rm[j] == built.mats[i]) q = &ps[j];
+        add_tet(built.tets[i], built.mats[i], q);
+        touch_tet(built.tets[i]);
+    }
+    apply_volume(delta);
+    if (interior && k == 3) ++st.flips_32;
+    else if (interior && k == 4) ++st.flips_44;
+    else if (open && k == 2) ++st.flips_22;
+    else ++st.edge_removals;
     return true;
 }
 

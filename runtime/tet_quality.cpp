@@ -77,6 +77,14 @@ std::vector<double> model_tet_qualities(const TetModel& m, double desired_count,
     return q;
 }
 
+double lattice_spacing_estimate(const TetModel& m) {
+    if (m.tets.empty()) return 0;
+    std::vector<double> v(m.tets.size());
+    for (int32_t t = 0; t < m.num_tets(); ++t) v[t] = std::abs(m.tet_volume(t));
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return std::cbrt(6.0 * v[v.size() / 2]);
+}
+
 std::size_t count_tets_below_dihedral(const TetModel& m, double deg) {
     std::size_t n = 0;
     for (const Tet& k : m.tets)

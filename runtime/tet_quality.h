@@ -38,6 +38,11 @@ DihedralRange tet_dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, co
 // count (desired_count <= 0: the model's own count).
 std::vector<double> model_tet_qualities(const TetModel& model, double desired_count = 0, double alpha = kQualityAlpha);
 
+// The lattice spacing h a model was built with, estimated from its tets:
+// cube root of six times the median tet volume (exact for the five-tet
+// lattice, whose corner tets have volume h^3 / 6). 0 for an empty model.
+double lattice_spacing_estimate(const TetModel& model);
+
 // Tets whose smallest dihedral angle is below `deg` degrees.
 std::size_t count_tets_below_dihedral(const TetModel& model, double deg);
 

@@ -7,12 +7,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <string>
 #include <vector>
 
 #include "runtime/errors.h"
+#include "runtime/mesh_work.h"
+#include "runtime/surface_remesh.h"
+#include "runtime/tet_quality.h"
 
 namespace strata {
 
@@ -54,46 +58,16 @@ std::string fmt(double x) {
     return buf;
 }
 
-}  // namespace
-
-TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* stats) {
-    const auto start = std::chrono::steady_clock::now();
-    if (src.tets.empty()) throw RuntimeError(ErrorKind::BadInput, "TetGen mesher: the model has no tets");
-    TetModel lattice_copy;
-    const TetModel* m = &src;
-    if (src.neighbors.size() != src.tets.size()) {  // neighbours needed for regions and surfaces
-        lattice_copy = src;
-        lattice_copy.rebuild_adjacency();
-        m = &lattice_copy;
-    }
-
-    // --- the PLC: every interface triangle once, vertices merged by position
-    std::map<std::array<double, 3>, int> index;
-    std::vector<Vec3> points;
-    std::vector<std::array<int, 3>> tris;
-    for (const InterfaceSurface& s : m->interface_surfaces()) {
-        std::vector<int> local(s.mesh.positions.size());
-        for (std::size_t i = 0; i < s.mesh.positions.size(); ++i) {
-            const Vec3& p = s.mesh.positions[i];
-            auto [it, fresh] = index.try_emplace({p.x, p.y, p.z}, static_cast<int>(points.size()));
-            if (fresh) points.push_back(p);
-            local[i] = it->second;
-        }
-        for (const auto& t : s.mesh.triangles) tris.push_back({local[t[0]], local[t[1]], local[t[2]]});
-    }
-    const std::vector<int32_t> seeds = region_seeds(*m);
-    double total = 0;
-    for (int32_t t = 0; t < m->num_tets(); ++t) total += m->tet_volume(t);
-
-    tetgenio in, out;
+void fill_points_and_facets(const LabeledSurface& surf, tetgenio& in) {
     in.firstnumber = 0;
-    in.numberofpoints = static_cast<int>(points.size());
-    in.pointlist = new REAL[3 * points.size()];
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        in.pointlist[3 * i] = points[i].x;
-        in.pointlist[3 * i + 1] = points[i].y;
-        in.pointlist[3 * i + 2] = points[i].z;
+    in.numberofpoints = static_cast<int>(surf.positions.size());
+    in.pointlist = new REAL[3 * surf.positions.size()];
+    for (std::size_t i = 0; i < surf.positions.size(); ++i) {
+        in.pointlist[3 * i] = surf.positions[i].x;
+        in.pointlist[3 * i + 1] = surf.positions[i].y;
+        in.pointlist[3 * i + 2] = surf.positions[i].z;
     }
+    const auto& tris = surf.triangles;
     in.numberoffacets = static_cast<int>(tris.size());
     in.facetlist = new tetgenio::facet[tris.size()];
     for (std::size_t i = 0; i < tris.size(); ++i) {
@@ -105,16 +79,36 @@ TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* s
         f.polygonlist[0].numberofvertices = 3;
         f.polygonlist[0].vertexlist = new int[3]{tris[i][0], tris[i][1], tris[i][2]};
     }
+}
+
+// Does any pair of triangles intersect (other than in shared vertices or
+// edges)? TetGen's -d check: it returns the intersecting faces.
+bool surfaces_intersect(const LabeledSurface& surf) {
+    tetgenio in, out;
+    fill_points_and_facets(surf, in);
+    char sw[] = "dQ";
+    try {
+        tetrahedralize(sw, &in, &out);
+    } catch (...) {
+        return true;
+    }
+    return out.numberoftrifaces > 0;
+}
+
+// Runs TetGen on the surfaces with one region per seed; throws RuntimeError.
+void run_tetgen(const LabeledSurface& surf, const TetModel& m, const std::vector<int32_t>& seeds, double total,
+                const TetgenOptions& o, tetgenio& out) {
+    tetgenio in;
+    fill_points_and_facets(surf, in);
     in.numberofregions = static_cast<int>(seeds.size());
     in.regionlist = new REAL[5 * seeds.size()];
     for (std::size_t i = 0; i < seeds.size(); ++i) {
-        Vec3 c = m->tet_centroid(seeds[i]);
+        Vec3 c = m.tet_centroid(seeds[i]);
         REAL* r = in.regionlist + 5 * i;
         r[0] = c.x, r[1] = c.y, r[2] = c.z;
-        r[3] = m->tet_material[seeds[i]] + 1;  // 0 marks tets in no region
+        r[3] = m.tet_material[seeds[i]] + 1;  // 0 marks tets in no region
         r[4] = -1;
     }
-
     // built by appending: GCC 12 warns (-Wrestrict, falsely) on "literal" + string
     std::string sw = "pq";
     sw += fmt(o.radius_edge);
@@ -144,6 +138,71 @@ TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* s
     }
     if (out.numberoftetrahedronattributes < 1 || out.numberofcorners < 4)
         throw RuntimeError(ErrorKind::Internal, "TetGen returned no region attributes");
+}
+
+}  // namespace
+
+TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* stats) {
+    const auto start = std::chrono::steady_clock::now();
+    if (src.tets.empty()) throw RuntimeError(ErrorKind::BadInput, "TetGen mesher: the model has no tets");
+    TetModel lattice_copy;
+    const TetModel* m = &src;
+    if (src.neighbors.size() != src.tets.size()) {  // neighbours needed for regions and surfaces
+        lattice_copy = src;
+        lattice_copy.rebuild_adjacency();
+        m = &lattice_copy;
+    }
+
+    // --- the surfaces: every interface triangle once, vertices merged by position
+    LabeledSurface surf;
+    {
+        std::map<std::array<double, 3>, int> index;
+        for (const InterfaceSurface& is : m->interface_surfaces()) {
+            std::vector<int32_t> local(is.mesh.positions.size());
+            for (std::size_t i = 0; i < is.mesh.positions.size(); ++i) {
+                const Vec3& p = is.mesh.positions[i];
+                auto [it, fresh] = index.try_emplace({p.x, p.y, p.z}, static_cast<int>(surf.positions.size()));
+                if (fresh) surf.positions.push_back(p);
+                local[i] = it->second;
+            }
+            for (const auto& t : is.mesh.triangles) {
+                surf.triangles.push_back({local[t[0]], local[t[1]], local[t[2]]});
+                surf.labels.push_back(improve::make_label(is.a, is.b));
+            }
+        }
+    }
+    const std::vector<int32_t> seeds = region_seeds(*m);
+    double total = 0;
+    for (int32_t t = 0; t < m->num_tets(); ++t) total += m->tet_volume(t);
+    TetgenStats st;
+    st.input_points = surf.positions.size();
+    st.input_triangles = surf.triangles.size();
+    st.regions = seeds.size();
+
+    tetgenio out;
+    bool done = false;
+    if (o.remesh_surfaces) {
+        LabeledSurface clean = surf;
+        SurfaceRemeshOptions ro;
+        ro.h = o.length_scale > 0 ? o.length_scale : lattice_spacing_estimate(*m);
+        ro.tolerance = o.surface_tolerance;
+        SurfaceRemeshStats rs = remesh_surfaces(clean, ro);
+        st.surface_min_angle_before_deg = rs.min_angle_before_deg;
+        st.surface_min_angle_deg = rs.min_angle_after_deg;
+        // The lattice's surfaces bound its tets, so they never intersect;
+        // cleaned ones might (TetGen crashes on that with -Y rather than
+        // reporting it), so they are checked first.
+        if (!surfaces_intersect(clean)) {
+            try {
+                run_tetgen(clean, *m, seeds, total, o, out);
+                done = true;
+                st.remeshed = true;
+            } catch (const RuntimeError&) {
+                // refused: use the lattice's own surfaces below
+            }
+        }
+    }
+    if (!done) run_tetgen(surf, *m, seeds, total, o, out);
 
     // --- back to a TetModel -------------------------------------------------
     TetModel r;
@@ -173,13 +232,11 @@ TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* s
     r.rebuild_adjacency();
     r.set_default_colors();
     if (stats) {
-        stats->input_points = points.size();
-        stats->input_triangles = tris.size();
-        stats->regions = seeds.size();
-        stats->output_points = r.positions.size();
-        stats->tets = r.tets.size();
-        stats->dropped_tets = dropped;
-        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        st.output_points = r.positions.size();
+        st.tets = r.tets.size();
+        st.dropped_tets = dropped;
+        st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        *stats = st;
     }
     return r;
 }

@@ -25,15 +25,25 @@ struct TetgenOptions {
     double min_dihedral_deg = 12.0;
     // -Y: no Steiner points on the surfaces (their triangles stay exactly
     // the lattice's; quality next to them is then bounded by theirs).
-    bool preserve_surfaces = false;
+    bool preserve_surfaces = true;
     // -O<level>: TetGen's mesh optimisation level (0..10).
     int optimize_level = 4;
+    // Clean the surfaces first (runtime/surface_remesh.h: flips, short-edge
+    // collapses, tangential smoothing within surface_tolerance * h of the
+    // lattice's surfaces). The lattice's cut triangles have angles of a few
+    // degrees, which bound TetGen's tets next to them. If TetGen rejects the
+    // cleaned surfaces, the lattice's own are used.
+    bool remesh_surfaces = true;
+    double surface_tolerance = 0.05;
+    double length_scale = 0;  // h; 0 = estimated from the tets (as improve_mesh does)
     bool progress = true;  // (TetGen itself is always run quietly, -Q)
 };
 
 struct TetgenStats {
     std::size_t input_points = 0, input_triangles = 0, regions = 0;
     std::size_t output_points = 0, tets = 0, dropped_tets = 0;  // dropped: in no region (enclosed air)
+    bool remeshed = false;  // the cleaned surfaces were used
+    double surface_min_angle_before_deg = 0, surface_min_angle_deg = 0;
     double seconds = 0;
 };
 
