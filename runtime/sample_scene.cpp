@@ -28,16 +28,6 @@ std::string format_bytes(double bytes) {
     return buf;
 }
 
-// How far a volume's field must be right: its deepest finite layer bound.
-double depth_needed(const LayeredVolume& v) {
-    double d = 0;
-    for (const LayerRange& r : v.ranges()) {
-        if (std::isfinite(r.lo)) d = std::max(d, std::fabs(r.lo));
-        if (std::isfinite(r.hi)) d = std::max(d, std::fabs(r.hi));
-    }
-    return d;
-}
-
 }  // namespace
 
 SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
@@ -112,7 +102,7 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
         SampledVolume& s = out.volumes[i];
         s.name = v.name;
         s.ranges = v.ranges();
-        v.field->sample(g, depth_needed(v) + 2 * h, s.values);
+        v.field->sample(g, v.depth_needed() + 2 * h, s.values);
         if (s.values.size() != g.size())
             throw RuntimeError(ErrorKind::Internal, "volume '" + v.name + "': its field returned the wrong sample count");
         progress.advance();

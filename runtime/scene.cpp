@@ -3,6 +3,7 @@
 // volume that gives a material.
 #include "runtime/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -46,6 +47,15 @@ std::vector<LayerRange> LayeredVolume::ranges() const {
     std::vector<LayerRange> result(in.rbegin(), in.rend());  // deepest first: sorted by lo
     result.insert(result.end(), out.begin(), out.end());
     return result;
+}
+
+double LayeredVolume::depth_needed() const {
+    double d = 0;
+    for (const LayerRange& r : ranges()) {
+        if (std::isfinite(r.lo)) d = std::max(d, std::fabs(r.lo));
+        if (std::isfinite(r.hi)) d = std::max(d, std::fabs(r.hi));
+    }
+    return d;
 }
 
 double LayeredVolume::exterior_thickness() const {

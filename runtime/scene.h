@@ -51,6 +51,9 @@ struct LayeredVolume {
     std::vector<LayerRange> ranges() const;
     // Total thickness of the exterior stack (how far outside the field is needed).
     double exterior_thickness() const;
+    // How far from the zero set the field must be right: the largest |bound|
+    // of the finite ranges (the band to sample it with, before a margin).
+    double depth_needed() const;
     // Substance at p, or nullptr when this volume gives no material there.
     const Substance* substance_for_value(double value) const;
 };

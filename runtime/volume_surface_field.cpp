@@ -31,16 +31,6 @@ std::vector<std::pair<double, double>> material_intervals(const LayeredVolume& v
     return out;
 }
 
-// Deepest finite range bound of a volume: how far its field must be right.
-double depth_needed(const LayeredVolume& v) {
-    double d = 0;
-    for (const LayerRange& r : v.ranges()) {
-        if (std::isfinite(r.lo)) d = std::max(d, std::fabs(r.lo));
-        if (std::isfinite(r.hi)) d = std::max(d, std::fabs(r.hi));
-    }
-    return d;
-}
-
 }  // namespace
 
 VolumeSurfaceField::VolumeSurfaceField(Scene inner, VolumeSurfaceOptions options)
@@ -64,7 +54,7 @@ void VolumeSurfaceField::sample(const Grid& g, double band, std::vector<float>& 
     for (std::size_t v = 0; v < nv; ++v) {
         const LayeredVolume& vol = inner_.precedence[v];
         intervals[v] = material_intervals(vol);
-        vol.field->sample(g, depth_needed(vol) + 2 * g.h, values[v]);
+        vol.field->sample(g, vol.depth_needed() + 2 * g.h, values[v]);
     }
     // 1. Material or none at every vertex (procedural substances asked at the vertex).
     std::vector<std::uint8_t> material(n, 0);
