@@ -1,8 +1,11 @@
 // Mesh signed distance throughput: MeshField::sample on armadillo.obj at
-// 128^3 and 256^3 (exact band of 3 voxels, then fast marching over the
-// whole grid, and the band alone), next to OpenVDB's meshToLevelSet at the
-// same 3-voxel half width and meshToSignedDistanceField covering the same
-// grid, in the same program. Also checks that the two agree in the band.
+// 128^3 and 256^3 (exact band of 3 voxels, then the extension over the whole
+// grid by closest-point propagation, and the band alone), next to the old
+// extension (fast marching from the same band) and OpenVDB's meshToLevelSet
+// at the same 3-voxel half width (and meshToSignedDistanceField covering the
+// grid at 128), in the same program. Reports wall and CPU seconds (the
+// machine is shared), and the accuracy of both extensions against the exact
+// distance (AABB tree) at random vertices beyond the band.
 //
 // usage: bench_mesh_sdf_vdb [mesh.obj [resolution ...]]
 //        (default: the shared armadillo at 128 and 256; OpenVDB's whole-grid
@@ -10,14 +13,19 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "runtime/fast_marching.h"
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
 
@@ -29,15 +37,27 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+double cpu_seconds() {
+    rusage u;
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct Timing {
+    double wall = 1e300, cpu = 1e300;  // best of the runs, each
+};
+
 template <typename F>
-double best_of(int runs, F&& f) {
-    double best = 1e300;
+Timing best_of(int runs, F&& f) {
+    Timing t;
     for (int r = 0; r < runs; ++r) {
         auto t0 = std::chrono::steady_clock::now();
+        double c0 = cpu_seconds();
         f();
-        best = std::min(best, seconds_since(t0));
+        t.wall = std::min(t.wall, seconds_since(t0));
+        t.cpu = std::min(t.cpu, cpu_seconds() - c0);
     }
-    return best;
+    return t;
 }
 
 std::string default_mesh() {
@@ -81,20 +101,28 @@ int main(int argc, char** argv) {
         const double voxels = static_cast<double>(g.size());
         std::printf("\n== grid %d x %d x %d (%.1f M vertices), h = %.5g\n", g.nx, g.ny, g.nz, voxels / 1e6, g.h);
 
-        std::vector<float> full, band_only;
+        std::vector<float> full, band_only, old_full;
         const int runs = res <= 128 ? 3 : 2;
-        double t_full = best_of(runs, [&] { field->sample(g, 1e30, full); });
-        double t_band = best_of(runs, [&] { field->sample(g, 3 * g.h, band_only); });
+        Timing t_full = best_of(runs, [&] { field->sample(g, 1e30, full); });
+        Timing t_band = best_of(runs, [&] { field->sample(g, 3 * g.h, band_only); });
+        // The old extension: fast marching over the whole grid from the same band.
+        const float fwidth = static_cast<float>(3 * g.h);
+        Timing t_fmm = best_of(runs, [&] {
+            old_full = band_only;
+            std::vector<std::uint8_t> known(g.size());
+            for (std::size_t i = 0; i < g.size(); ++i) known[i] = std::fabs(old_full[i]) < fwidth ? 1 : 0;
+            fast_march(g, old_full, known);
+        });
 
         auto xform = openvdb::math::Transform::createLinearTransform(g.h);
         xform->postTranslate(openvdb::Vec3d(g.origin.x, g.origin.y, g.origin.z));
         openvdb::FloatGrid::Ptr vdb_band, vdb_full;
-        double t_vdb_band = best_of(runs, [&] {
+        Timing t_vdb_band = best_of(runs, [&] {
             vdb_band = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, tris, 3.0f);
         });
         // Bands wide enough to cover the whole grid (in voxels).
         const float cover = static_cast<float>(std::max({g.nx, g.ny, g.nz}));
-        double t_vdb_full = -1;
+        Timing t_vdb_full;
         if (res <= 128)
             t_vdb_full = best_of(1, [&] {
                 vdb_full = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
@@ -124,21 +152,60 @@ int main(int argc, char** argv) {
                     max_diff = std::max(max_diff, std::fabs(double(theirs) - ours));
                 }
 
-        std::printf("strata  band 3 + fast marching, whole grid: %7.3f s  %7.1f M voxels/s\n", t_full,
-                    voxels / t_full / 1e6);
-        std::printf("strata  band 3 only (march stops at 3h):    %7.3f s  %7.1f M voxels/s\n", t_band,
-                    voxels / t_band / 1e6);
-        std::printf("openvdb meshToLevelSet, half width 3:       %7.3f s  %7.1f M voxels/s (%zu active)\n", t_vdb_band,
-                    voxels / t_vdb_band / 1e6, static_cast<std::size_t>(vdb_band->activeVoxelCount()));
-        if (t_vdb_full > 0)
-            std::printf("openvdb meshToSignedDistanceField, whole:   %7.3f s  %7.1f M voxels/s\n", t_vdb_full,
-                        voxels / t_vdb_full / 1e6);
-        std::printf("ratio   openvdb band / strata band:          %7.2f x\n", t_vdb_band / t_band);
-        std::printf("ratio   openvdb band / strata whole grid:    %7.2f x\n", t_vdb_band / t_full);
-        if (t_vdb_full > 0) std::printf("ratio   openvdb whole / strata whole grid:   %7.2f x\n", t_vdb_full / t_full);
+        // Accuracy beyond the band against the exact signed distance (AABB tree).
+        std::mt19937 rng(7);
+        std::uniform_int_distribution<std::size_t> pick(0, g.size() - 1);
+        double new_max = 0, new_sum = 0, old_max = 0, old_sum = 0;
+        std::size_t checked = 0, new_exact = 0, sign_wrong_new = 0, sign_wrong_old = 0;
+        const std::size_t samples = res <= 128 ? 100000 : 50000;
+        while (checked < samples) {
+            std::size_t idx = pick(rng);
+            if (std::fabs(band_only[idx]) < fwidth) continue;
+            int i = static_cast<int>(idx % g.nx), j = static_cast<int>((idx / g.nx) % g.ny),
+                k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
+            double ref = field->eval(g.point(i, j, k));
+            double en = std::fabs(full[idx] - ref), eo = std::fabs(old_full[idx] - ref);
+            sign_wrong_new += (full[idx] < 0) != (ref < 0);
+            sign_wrong_old += (old_full[idx] < 0) != (ref < 0);
+            new_max = std::max(new_max, en);
+            old_max = std::max(old_max, eo);
+            new_sum += en;
+            old_sum += eo;
+            new_exact += en <= 1e-6 * g.h + 1e-6 * std::fabs(ref);
+            ++checked;
+        }
+
+        const double ext_wall = t_full.wall - t_band.wall, ext_cpu = t_full.cpu - t_band.cpu;
+        auto line = [&](const char* what, const Timing& t) {
+            std::printf("%-46s %7.3f s wall %6.1f M voxels/s | %7.3f s cpu %6.1f M voxels/cpu-s\n", what, t.wall,
+                        voxels / t.wall / 1e6, t.cpu, voxels / t.cpu / 1e6);
+        };
+        line("strata  whole grid (band 3 + closest points)", t_full);
+        line("strata  band 3 only (signs beyond)", t_band);
+        line("strata  extension alone (whole - band)", Timing{ext_wall, ext_cpu});
+        line("old     extension: fast marching from band", t_fmm);
+        line("old     whole grid (band 3 + fast marching)", Timing{t_band.wall + t_fmm.wall, t_band.cpu + t_fmm.cpu});
+        line("openvdb meshToLevelSet, half width 3", t_vdb_band);
+        if (res <= 128) line("openvdb meshToSignedDistanceField, whole", t_vdb_full);
+        std::printf("ratio   old FMM extension / new extension:  %7.2f x wall  %7.2f x cpu\n", t_fmm.wall / ext_wall,
+                    t_fmm.cpu / ext_cpu);
+        std::printf("ratio   old whole / new whole grid:          %7.2f x wall  %7.2f x cpu\n",
+                    (t_band.wall + t_fmm.wall) / t_full.wall, (t_band.cpu + t_fmm.cpu) / t_full.cpu);
+        std::printf("ratio   openvdb band / strata band:          %7.2f x wall  %7.2f x cpu\n", t_vdb_band.wall / t_band.wall,
+                    t_vdb_band.cpu / t_band.cpu);
+        std::printf("ratio   openvdb band / strata whole grid:    %7.2f x wall  %7.2f x cpu\n", t_vdb_band.wall / t_full.wall,
+                    t_vdb_band.cpu / t_full.cpu);
+        if (res <= 128)
+            std::printf("ratio   openvdb whole / strata whole grid:   %7.2f x wall  %7.2f x cpu\n",
+                        t_vdb_full.wall / t_full.wall, t_vdb_full.cpu / t_full.cpu);
         std::printf("band agreement with openvdb: max |diff| = %.3g h over %zu voxels of equal sign;\n"
                     "  signs differ at %zu voxels, where the winding number agrees with strata at %zu\n",
                     max_diff / g.h, compared - sign_differs, sign_differs, winding_sides_with_strata);
+        std::printf("beyond the band, vs exact at %zu random vertices:\n"
+                    "  closest points: max %.4f h, mean %.6f h, exact (1e-6) at %.2f%%, wrong sign %zu\n"
+                    "  fast marching:  max %.4f h, mean %.6f h, wrong sign %zu\n",
+                    checked, new_max / g.h, new_sum / checked / g.h, 100.0 * new_exact / checked, sign_wrong_new,
+                    old_max / g.h, old_sum / checked / g.h, sign_wrong_old);
     }
     return 0;
 }

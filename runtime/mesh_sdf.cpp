@@ -8,10 +8,11 @@
 #include <cstdlib>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "runtime/band_sign_fill.h"
 #include "runtime/errors.h"
-#include "runtime/fast_marching.h"
+#include "runtime/closest_point_transform.h"
 #include "runtime/mesh_distance.h"
 #include "runtime/mesh_io.h"
 #include "runtime/point_triangle.h"
@@ -245,6 +246,12 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
         }
     }
 
+    // Beyond the exact band the distance is carried outward as closest
+    // points (runtime/closest_point_transform.h), so the band records the
+    // triangle nearest to each vertex. (Left uninitialised: only entries the
+    // band writes are read.)
+    const bool extend = band > width;
+    std::unique_ptr<std::int32_t[]> nearest_triangle(extend ? new std::int32_t[n] : nullptr);
     {
         Progress progress("distance to " + name_, static_cast<std::size_t>(nslab));
         tbb::parallel_for(0, nslab, [&](int s) {
@@ -302,6 +309,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                             if (!(dist < std::fabs(slot))) continue;
                             slot = (winding_ && !local_signs_) ? dist
                                             : static_cast<float>(pseudo_normal_sign(p, c.point, t, static_cast<int>(c.feature))) * dist;
+                            if (extend) nearest_triangle[row + i] = t;
                         }
                     }
             }
@@ -412,15 +420,66 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
         // Nothing beyond the exact band is asked for: signs suffice there.
         fill_signs_outside_band(grid, out, known, fwidth);
     } else {
-        FastMarchingOptions fm;
-        if (std::isfinite(band)) fm.limit = band;
-        fast_march(grid, out, known, fm);
+        // Sites: the band vertices in index order (numbered per plane, so
+        // the numbering does not depend on threads), each with its closest
+        // point and triangle; nearest_triangle then holds each vertex's site.
+        if (band_count > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+            throw RuntimeError(ErrorKind::Resource, name_ + ": the grid is too large for the distance extension; lower --resolution");
+        std::vector<std::size_t> plane_first(grid.nz + 1, 0);
+        for (int k = 0; k < grid.nz; ++k) plane_first[k + 1] = plane_first[k] + plane_count[k];
+        std::vector<SurfacePoint> site_point(band_count);
+        std::vector<std::int32_t> site_triangle(band_count);
+        std::int32_t* site = nearest_triangle.get();
+        tbb::parallel_for(0, grid.nz, [&](int k) {
+            std::size_t next = plane_first[k];
+            for (int j = 0; j < grid.ny; ++j)
+                for (int i = 0; i < grid.nx; ++i) {
+                    const std::size_t idx = grid.index(i, j, k);
+                    if (!known[idx]) continue;
+                    const int t = site[idx];
+                    const auto& tri = mesh_.triangles[t];
+                    const Vec3 q = closest_on_triangle(grid.point(i, j, k), mesh_.vertices[tri[0]], mesh_.vertices[tri[1]],
+                                                       mesh_.vertices[tri[2]]).point - grid.origin;
+                    site_point[next] = {static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z)};
+                    site_triangle[next] = t;
+                    site[idx] = static_cast<std::int32_t>(next++);
+                }
+        });
+        propagate_closest_points(grid, out, known, {site, n}, site_point);
+        lap("propagate");
+        // The exact distance to the triangle each vertex's point came from:
+        // never larger than the distance to that point, and exact wherever
+        // the triangle is the nearest one.
+        const float limit = static_cast<float>(std::min(band, static_cast<double>(std::numeric_limits<float>::max())));
+        tbb::parallel_for(0, grid.nz, [&](int k) {
+            for (int j = 0; j < grid.ny; ++j)
+                for (int i = 0; i < grid.nx; ++i) {
+                    const std::size_t idx = grid.index(i, j, k);
+                    if (known[idx]) continue;
+                    float v = out[idx];
+                    if (std::isfinite(v)) {
+                        const int t = site_triangle[site[idx]];
+                        const auto& tri = mesh_.triangles[t];
+                        const Vec3 p = grid.point(i, j, k);
+                        const Vec3 c = closest_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]],
+                                                           mesh_.vertices[tri[2]]).point;
+                        const float d = static_cast<float>(length(p - c));
+                        if (d < std::fabs(v)) v = std::copysign(d, v);
+                    }
+                    if (std::fabs(v) <= limit) {
+                        known[idx] = 1;
+                    } else {
+                        v = std::copysign(limit, v);
+                    }
+                    out[idx] = v;
+                }
+        });
     }
-    lap("fast_march");
+    lap("extend");
 
     if (!winding_) return;
 
-    // Fast marching gives each far vertex the sign of the band it came from.
+    // The extension gives each far vertex the sign of the band it came from.
     // Across a hole the band has a gap, so near the hole's virtual cap that
     // sign can be wrong; there signs are re-derived from the winding number,
     // per coarse cell (stride s) of the cap region: copied from the corners
