@@ -58,6 +58,18 @@ bool intersection_within(const std::vector<T>& x, const std::vector<T>& y, const
 
 }  // namespace
 
+double MeshWork::collapse_value(int32_t v, int32_t w) const {
+    double after = INFINITY;
+    for (int32_t t : vt[v]) {
+        if (tet_has(tets[t], w)) continue;
+        Tet n = tets[t];
+        *std::find(n.begin(), n.end(), v) = w;
+        if (!(volume(n) > vol_eps)) return -INFINITY;
+        after = std::min(after, score(n));
+    }
+    return after;
+}
+
 bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     // --- interfaces through v: the edge must lie on each of them ----------
     std::vector<StarFace> sv, sw;
@@ -92,7 +104,6 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         double vol = volume(n);
         if (!(vol > vol_eps)) return false;
         after = std::min(after, score(n));
-        if (after < before) return false;
         if (!vlabels.empty()) {
             delta.push_back({mat[t], vol - volume(tets[t])});
         }
@@ -100,7 +111,8 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         moved_mat.push_back(mat[t]);
         moved_from.push_back(t);
     }
-    if (moved.empty() || after < before) return false;
+    // not below the minimum before (or, simplifying, below the floor)
+    if (moved.empty() || after < std::min(before, collapse_floor)) return false;
 
     // --- topology: the link condition in every region around v ------------
     star_faces(w, sw);
@@ -175,6 +187,10 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     // --- interfaces: the changed triangles stay near the original ---------
     if (!vlabels.empty()) {
         if (!volume_ok(delta)) return false;
+        // An edge far below h (a cut through a lattice vertex leaves clusters
+        // of nearly coincident vertices) has triangles whose normals are
+        // rounding noise: only the distances are checked there.
+        const bool tiny = length(pos[v] - pos[w]) < 0.01 * h;
         for (Label L : vlabels) {
             double dv = INFINITY;  // v's old position vs the new triangles of this interface
             for (const IFace& f : vfaces) {
@@ -183,7 +199,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
                 std::array<Vec3, 3> o{pos[f.v[0]], pos[f.v[1]], pos[f.v[2]]}, n = o;
                 for (int i = 0; i < 3; ++i)
                     if (f.v[i] == v) n[i] = pos[w];
-                if (!new_face_ok(o, n, L)) return false;
+                if (!new_face_ok(o, n, L, !tiny)) return false;
                 dv = std::min(dv, length(closest_on_triangle(pos[v], n[0], n[1], n[2]).point - pos[v]));
             }
             if (dv > tol * h) return false;

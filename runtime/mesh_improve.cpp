@@ -32,24 +32,37 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
     for (int e = 0; e < 6; ++e)
         if (w.try_edge_flip(t, e, st)) return true;
     if (collapse) {
-        // half-edges, shortest edge first (ties by vertex ids)
-        struct HalfEdge {
-            double len;
+        // every vertex of t onto each of its neighbours, best result first
+        struct Candidate {
+            double value;
             int32_t v, w;
         };
-        std::vector<HalfEdge> he;
-        he.reserve(12);
+        std::vector<Candidate> cands;
         const Tet k = w.tets[t];
-        for (const auto& e : kTetEdges) {
-            double len = length(w.pos[k[e[0]]] - w.pos[k[e[1]]]);
-            he.push_back({len, k[e[0]], k[e[1]]});
-            he.push_back({len, k[e[1]], k[e[0]]});
+        for (int32_t v : k) {
+            double before = INFINITY;
+            std::vector<int32_t> nb;
+            for (int32_t s : w.vt[v]) {
+                before = std::min(before, w.quality[s]);
+                for (int32_t x : w.tets[s])
+                    if (x != v) nb.push_back(x);
+            }
+            std::sort(nb.begin(), nb.end());
+            nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+            const double need = std::min(before, w.collapse_floor);
+            for (int32_t x : nb) {
+                double value = w.collapse_value(v, x);
+                if (value >= need) cands.push_back({value, v, x});
+            }
         }
-        std::sort(he.begin(), he.end(), [](const HalfEdge& a, const HalfEdge& b) {
-            return a.len != b.len ? a.len < b.len : (a.v != b.v ? a.v < b.v : a.w < b.w);
+        std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+            return a.value != b.value ? a.value > b.value : (a.v != b.v ? a.v < b.v : a.w < b.w);
         });
-        for (const HalfEdge& x : he)
-            if (w.try_collapse(x.v, x.w, st)) return true;
+        int tries = 0;
+        for (const Candidate& c : cands) {
+            if (++tries > 8) break;
+            if (w.try_collapse(c.v, c.w, st)) return true;
+        }
     }
     bool changed = false;
     const Tet k = w.tets[t];
@@ -73,6 +86,7 @@ ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
     st.length_scale = w.h;
     st.min_quality_before = min_quality(w);
     const std::size_t target = options.target_tets;
+    if (target > 0) w.collapse_floor = options.simplify_floor;
     auto want_collapse = [&] {
         // quality only: collapses that do not lower the minimum quality are fine
         return target == 0 || static_cast<std::size_t>(w.live_tets) > target;
@@ -105,7 +119,12 @@ ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
             if (pass + 1 < options.max_passes && changes > 0) continue;
             break;
         }
-        if (!met) w.tol = std::min(w.tol * options.relax_factor, options.max_interface_tolerance);
+        if (!met) {
+            w.tol = std::min(w.tol * options.relax_factor, options.max_interface_tolerance);
+            w.volume_tol = std::min(w.volume_tol * options.relax_factor, options.max_volume_tolerance);
+            if (target > 0)
+                w.collapse_floor = std::max(options.min_simplify_floor, w.collapse_floor - options.simplify_floor_step);
+        }
     }
     st.target_met = target == 0 || static_cast<std::size_t>(w.live_tets) <= target;
     st.final_interface_tolerance = w.tol;

@@ -42,11 +42,24 @@ struct ImproveOptions {
     double relax_factor = 2.0;
     // A new interface triangle's normal may turn at most this much.
     double max_normal_change_deg = 30.0;
-    // Each material's volume stays within this fraction of the original.
+    // Each material's volume stays within this fraction of the original at
+    // first, relaxed (x relax_factor per pass) up to max_volume_tolerance
+    // while the target is unmet: collapses on convex interfaces always cut
+    // a little volume off (the new triangles are chords).
     double volume_tolerance = 0.002;
+    double max_volume_tolerance = 0.008;
+    // Simplifying (target_tets > 0), a collapse may also lower the minimum
+    // quality of the tets around it as long as none ends below this floor
+    // (Quality, 0..10): the paper's rule alone stalls well above half the
+    // lattice's count, since collapsing a vertex of a regular lattice always
+    // distorts some tet. Lowered by simplify_floor_step after each pass that
+    // misses the target, down to min_simplify_floor.
+    double simplify_floor = 6.5;
+    double simplify_floor_step = 0.5;
+    double min_simplify_floor = 4.0;
     // Passes of the q = 0..10 loop (each pass after the first relaxes the
     // interface tolerance while the target is unmet).
-    int max_passes = 6;
+    int max_passes = 8;
     // The lattice spacing h; 0 = estimated from the tets (cube root of six
     // times the median tet volume, exact for the five-tet lattice).
     double length_scale = 0;

@@ -100,8 +100,11 @@ MeshWork::MeshWork(const TetModel& m, const ImproveOptions& o) : opt(o) {
         h = std::cbrt(6.0 * sorted[nt / 2]);
     }
     ideal_volume = nt > 0 ? total / static_cast<double>(opt.target_tets > 0 ? opt.target_tets : nt) : 1.0;
-    vol_eps = 1e-9 * h * h * h;
+    // above rounding noise of the determinant at this scale; tiny tets are
+    // legal (the quality criterion judges them), inverted ones are not
+    vol_eps = 1e-14 * h * h * h;
     tol = std::min(opt.interface_tolerance, opt.max_interface_tolerance);
+    volume_tol = std::min(opt.volume_tolerance, opt.max_volume_tolerance);
     cos_normal = std::cos(opt.max_normal_change_deg * M_PI / 180.0);
     quality.resize(nt);
     for (int32_t t = 0; t < nt; ++t) quality[t] = score(tets[t]);
@@ -109,6 +112,8 @@ MeshWork::MeshWork(const TetModel& m, const ImproveOptions& o) : opt(o) {
     tried.assign(nt, 0);
     interior_stamp.assign(pos.size(), 0);
     interior_cache.assign(pos.size(), 0);
+    iface_stamp.assign(pos.size(), 0);
+    iface_cache.assign(pos.size(), {});
 
     // The original interfaces, each triangle once (gathered at its smallest vertex).
     std::vector<IFace> all, here;
@@ -270,9 +275,15 @@ void MeshWork::interface_faces(int32_t v, std::vector<IFace>& out) const {
         out.clear();
         return;
     }
+    if (iface_stamp[v] == vstamp[v] + 1) {
+        out = iface_cache[v];
+        return;
+    }
     std::vector<StarFace> faces;
     star_faces(v, faces);
     interface_faces_from(faces, out);
+    iface_cache[v] = out;
+    iface_stamp[v] = vstamp[v] + 1;
 }
 
 void MeshWork::labels_of(int32_t v, std::vector<Label>& out) const {
@@ -301,7 +312,7 @@ bool MeshWork::volume_ok(const std::vector<std::pair<MaterialId, double>>& delta
     for (auto& [m, x] : delta)
         if (m >= 0 && m < static_cast<int>(d.size())) d[m] += x;
     for (std::size_t m = 0; m < d.size(); ++m)
-        if (d[m] != 0 && std::abs(material_drift[m] + d[m]) > opt.volume_tolerance * material_volume0[m]) return false;
+        if (d[m] != 0 && std::abs(material_drift[m] + d[m]) > volume_tol * material_volume0[m]) return false;
     return true;
 }
 
@@ -314,12 +325,13 @@ bool MeshWork::near_reference(const Vec3& p, Label label) const {
     return reference.distance(p, label) <= tol * h;
 }
 
-bool MeshWork::new_face_ok(const std::array<Vec3, 3>& o, const std::array<Vec3, 3>& n, Label label) const {
+bool MeshWork::new_face_ok(const std::array<Vec3, 3>& o, const std::array<Vec3, 3>& n, Label label,
+                            bool check_normal) const {
     Vec3 no = cross(o[1] - o[0], o[2] - o[0]), nn = cross(n[1] - n[0], n[2] - n[0]);
     double lo = length(no), ln = length(nn);
-    if (!(ln > 1e-10 * h * h)) return false;
+    if (!(ln > (check_normal ? 1e-10 : 1e-16) * h * h)) return false;
     // an old sliver triangle far smaller than the new one has no meaningful normal
-    if (lo >= 0.05 * ln && dot(no, nn) < cos_normal * lo * ln) return false;
+    if (check_normal && lo >= 0.05 * ln && dot(no, nn) < cos_normal * lo * ln) return false;
     const Vec3 samples[4] = {(n[0] + n[1] + n[2]) / 3.0, (n[0] + n[1]) * 0.5, (n[1] + n[2]) * 0.5, (n[2] + n[0]) * 0.5};
     for (const Vec3& p : samples)
         if (!near_reference(p, label)) return false;

@@ -3,6 +3,7 @@
 // the local queries the improvement actions need. Not a public interface.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -75,6 +76,7 @@ public:
     double h = 1;            // lattice spacing
     double ideal_volume = 1; // for the V term
     double tol = 0.05;       // current interface tolerance (units of h)
+    double volume_tol = 0.002;  // current material volume tolerance (fraction)
     double cos_normal = 0.866;
     double vol_eps = 0;      // tets at or below this volume are refused
     InterfaceReference reference;
@@ -107,6 +109,8 @@ public:
     bool is_interior(int32_t v) const;
     mutable std::vector<uint32_t> interior_stamp;
     mutable std::vector<char> interior_cache;
+    mutable std::vector<uint32_t> iface_stamp;  // interface faces of non-interior vertices, cached likewise
+    mutable std::vector<std::vector<IFace>> iface_cache;
     // Sorted distinct labels of the interfaces through v.
     void labels_of(int32_t v, std::vector<Label>& out) const;
     bool has_edge(int32_t a, int32_t b) const;
@@ -117,7 +121,8 @@ public:
     // Interface checks for triangles changed by an action: each new triangle
     // keeps its normal within the limit of the old one's and lies within
     // tol * h of the original interface (centroid and edge midpoints).
-    bool new_face_ok(const std::array<Vec3, 3>& old_tri, const std::array<Vec3, 3>& new_tri, Label label) const;
+    bool new_face_ok(const std::array<Vec3, 3>& old_tri, const std::array<Vec3, 3>& new_tri, Label label,
+                     bool check_normal = true) const;
     bool near_reference(const Vec3& p, Label label) const;
 
     // Writes the result back (alive tets in order, unused vertices dropped).
@@ -127,6 +132,12 @@ public:
     bool try_face_flip(int32_t t, int f, ImproveStats& st);    // 2->3
     bool try_edge_flip(int32_t t, int e, ImproveStats& st);    // 3->2, 2->2, 4->4
     bool try_collapse(int32_t v, int32_t w, ImproveStats& st); // v onto w
+    // Minimum quality of v's tets after collapsing onto w (-inf: one would
+    // not be positive); the cheap part of try_collapse, to rank candidates.
+    double collapse_value(int32_t v, int32_t w) const;
+    // Simplifying, a collapse may lower the minimum quality around as long
+    // as it stays at or above this (+inf: never lower it).
+    double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
 };
 

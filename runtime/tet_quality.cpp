@@ -31,9 +31,19 @@ void tet_solid_angles(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d
 }
 
 double tet_min_solid_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-    double s[4];
-    tet_solid_angles(a, b, c, d, s);
-    return std::min(std::min(s[0], s[1]), std::min(s[2], s[3]));
+    // The numerator |A.(B x C)| = 6 |volume| is the same at every corner, so
+    // the smallest angle is at the corner with the largest denominator: one
+    // atan2 instead of four.
+    const Vec3 p[4] = {a, b, c, d};
+    double num = 0, den = -INFINITY;
+    for (int i = 0; i < 4; ++i) {
+        const Vec3 &o = p[i], A = p[(i + 1) % 4] - o, B = p[(i + 2) % 4] - o, C = p[(i + 3) % 4] - o;
+        const double la = length(A), lb = length(B), lc = length(C);
+        const double dn = la * lb * lc + dot(A, B) * lc + dot(A, C) * lb + dot(B, C) * la;
+        if (i == 0) num = std::abs(dot(A, cross(B, C)));
+        den = std::max(den, dn);
+    }
+    return 2.0 * std::atan2(num, den);
 }
 
 double quality_shape_term(double min_solid_angle) {

@@ -17,7 +17,9 @@
 namespace strata::improve {
 
 namespace {
-constexpr double kGain = 1e-9;
+// A move must raise the minimum quality around by this much (of 10): tinier
+// gains cost whole cascades of re-tries for nothing visible.
+constexpr double kGain = 0.01;
 }
 
 bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
