@@ -183,7 +183,7 @@ std::string in_h(double x) {
 }
 
 void print(const Row& r) {
-    std::printf("| %-10s | %-22s | %8zu | %7.2f | %6.2f | %6.1f | %6zu | %5.3f | %s | %s | %s |\n", r.model.c_str(),
+    std::printf("| %-10s | %-26s | %8zu | %7.2f | %6.2f | %6.1f | %6zu | %5.3f | %s | %s | %s |\n", r.model.c_str(),
                 r.mesher.c_str(), r.tets, r.seconds, r.q.min_dihedral_deg, r.q.max_dihedral_deg, r.under10,
                 r.q.mean_radius_ratio, r.conforming ? "yes" : "NO ",
                 std::isfinite(r.volume_error) ? percent(r.volume_error).c_str() : "  -    ",
@@ -192,8 +192,8 @@ void print(const Row& r) {
 }
 
 void header() {
-    std::printf("| model      | mesher                 |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |\n");
-    std::printf("|------------|------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|\n");
+    std::printf("| model      | mesher                     |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |\n");
+    std::printf("|------------|----------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|\n");
 }
 
 void run_model(const std::string& name, const TetModel& lattice, double lattice_seconds, double h,
@@ -212,15 +212,6 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         Row r = measure(name, "lattice+improve", m, lattice_seconds + seconds_since(t0));
         extra(r, m);
         print(r);
-        if (std::getenv("BENCH_QUALITY_TETGEN_IMPROVED")) {
-            TetgenOptions to = tetgen_env();
-            TetgenStats ts;
-            auto t1 = std::chrono::steady_clock::now();
-            TetModel g = mesh_tetgen(m, to, &ts);
-            Row rg = measure(name, "improve+tetgen", g, r.seconds + seconds_since(t1));
-            extra(rg, g);
-            print(rg);
-        }
         std::fprintf(stderr, "  improve: %zu -> %zu tets, flips 23/32/22/44 %zu/%zu/%zu/%zu, collapses %zu, smooths %zu, passes %d, %.2fs\n",
                      st.tets_before, st.tets_after, st.flips_23, st.flips_32, st.flips_22, st.flips_44, st.collapses,
                      st.smooths, st.passes, st.seconds);
@@ -242,29 +233,30 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
                      st.final_interface_tolerance, st.seconds);
     }
     if (!std::getenv("BENCH_QUALITY_NO_TETGEN")) {
-        TetgenOptions o = tetgen_env();
-        auto t0 = std::chrono::steady_clock::now();
-        try {
-            TetgenStats ts;
-            TetModel m = mesh_tetgen(lattice, o, &ts);
-            Row r = measure(name, "tetgen", m, lattice_seconds + seconds_since(t0));
-            extra(r, m);
-            print(r);
-            std::fprintf(stderr, "  tetgen: %zu surface triangles, %zu regions, surfaces %s (min angle %.1f -> %.1f deg), %.2fs\n",
-                         ts.input_triangles, ts.regions, ts.remeshed ? "cleaned" : "as is",
-                         ts.surface_min_angle_before_deg, ts.surface_min_angle_deg, ts.seconds);
-            ImproveOptions io;
-            io.progress = false;
-            auto t1 = std::chrono::steady_clock::now();
-            ImproveStats is = improve_mesh(m, io);
-            Row ri = measure(name, "tetgen+improve", m, r.seconds + seconds_since(t1));
-            extra(ri, m);
-            print(ri);
-            std::fprintf(stderr, "  improve: %zu -> %zu tets, flips 23/32/22/44 %zu/%zu/%zu/%zu, removals %zu, collapses %zu, smooths %zu, passes %d, %.2fs\n",
-                         is.tets_before, is.tets_after, is.flips_23, is.flips_32, is.flips_22, is.flips_44, is.edge_removals,
-                         is.collapses, is.smooths, is.passes, is.seconds);
-        } catch (const std::exception& e) {
-            std::printf("| %-10s | tetgen                 | failed: %s\n", name.c_str(), e.what());
+        struct Variant {
+            const char* label;
+            bool remesh, improve;
+        };
+        for (const Variant& v : {Variant{"tetgen (lattice surfaces)", false, false},
+                                 Variant{"tetgen (clean surfaces)", true, false},
+                                 Variant{"tetgen (default: +improve)", true, true}}) {
+            TetgenOptions o = tetgen_env();
+            o.remesh_surfaces = v.remesh;
+            o.improve = v.improve;
+            o.length_scale = h;
+            auto t0 = std::chrono::steady_clock::now();
+            try {
+                TetgenStats ts;
+                TetModel m = mesh_tetgen(lattice, o, &ts);
+                Row r = measure(name, v.label, m, lattice_seconds + seconds_since(t0));
+                extra(r, m);
+                print(r);
+                std::fprintf(stderr, "  tetgen: %zu surface triangles, %zu regions, surfaces %s (min angle %.1f -> %.1f deg), %zu tets from TetGen, %.2fs\n",
+                             ts.input_triangles, ts.regions, ts.remeshed ? "cleaned" : "as is",
+                             ts.surface_min_angle_before_deg, ts.surface_min_angle_deg, ts.tetgen_tets, ts.seconds);
+            } catch (const std::exception& e) {
+                std::printf("| %-10s | %-26s | failed: %s\n", name.c_str(), v.label, e.what());
+            }
         }
     }
 }

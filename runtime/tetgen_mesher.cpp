@@ -7,13 +7,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <string>
 #include <vector>
 
 #include "runtime/errors.h"
+#include "runtime/mesh_improve.h"
 #include "runtime/mesh_work.h"
 #include "runtime/surface_remesh.h"
 #include "runtime/tet_quality.h"
@@ -179,12 +179,13 @@ TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* s
     st.input_triangles = surf.triangles.size();
     st.regions = seeds.size();
 
+    const double h = o.length_scale > 0 ? o.length_scale : lattice_spacing_estimate(*m);
     tetgenio out;
     bool done = false;
     if (o.remesh_surfaces) {
         LabeledSurface clean = surf;
         SurfaceRemeshOptions ro;
-        ro.h = o.length_scale > 0 ? o.length_scale : lattice_spacing_estimate(*m);
+        ro.h = h;
         ro.tolerance = o.surface_tolerance;
         SurfaceRemeshStats rs = remesh_surfaces(clean, ro);
         st.surface_min_angle_before_deg = rs.min_angle_before_deg;
@@ -231,6 +232,14 @@ TetModel mesh_tetgen(const TetModel& src, const TetgenOptions& o, TetgenStats* s
     }
     r.rebuild_adjacency();
     r.set_default_colors();
+    st.tetgen_tets = r.tets.size();
+    if (o.improve && !r.tets.empty()) {
+        ImproveOptions io;
+        io.progress = o.progress;
+        io.length_scale = h;
+        io.target_tets = o.target_tets > 0 && r.tets.size() > o.target_tets ? o.target_tets : 0;
+        improve_mesh(r, io);
+    }
     if (stats) {
         st.output_points = r.positions.size();
         st.tets = r.tets.size();

@@ -5,7 +5,8 @@
 // one of its tets); TetGen ("pq...A") fills it with Delaunay-refined tets
 // whose region attributes map back to materials. The surfaces are kept
 // (TetGen may split their triangles but not move them), so material volumes
-// match the lattice model's.
+// match the lattice model's (exactly without the surface clean-up below,
+// within surface_tolerance * h with it).
 #pragma once
 #include <cstddef>
 
@@ -36,6 +37,11 @@ struct TetgenOptions {
     bool remesh_surfaces = true;
     double surface_tolerance = 0.05;
     double length_scale = 0;  // h; 0 = estimated from the tets (as improve_mesh does)
+    // Then run improve_mesh (runtime/mesh_improve.h) on TetGen's tets:
+    // TetGen's refinement bounds the radius-edge ratio but leaves slivers;
+    // flips and smoothing remove most. With target_tets set and TetGen's
+    // count above it, this also simplifies towards the target.
+    bool improve = true;
     bool progress = true;  // (TetGen itself is always run quietly, -Q)
 };
 
@@ -44,9 +50,11 @@ struct TetgenStats {
     std::size_t output_points = 0, tets = 0, dropped_tets = 0;  // dropped: in no region (enclosed air)
     bool remeshed = false;  // the cleaned surfaces were used
     double surface_min_angle_before_deg = 0, surface_min_angle_deg = 0;
+    std::size_t tetgen_tets = 0;  // before improve_mesh
     double seconds = 0;
 };
 
+// The material table is copied; tets get default colours, no tet_params.
 // Throws RuntimeError(BadInput) if the model has no tets or TetGen rejects
 // the surfaces (e.g. self-intersecting), naming TetGen's error.
 TetModel mesh_tetgen(const TetModel& lattice_model, const TetgenOptions& options = {}, TetgenStats* stats = nullptr);
