@@ -223,7 +223,8 @@ std::vector<BuiltinSpec> build_table() {
                       req("layers", Type::Layers, "the layers, interior and exterior, from the surface out"),
                       bounded(opt("resolution", I, "grid cells along the longest side (overrides --resolution)"), 1, kInf),
                       bounded(opt("tets", I, "target number of tetrahedra"), 1, kInf),
-                      opt("mesher", S, "tetrahedral mesher to use")}));
+                      choice(opt("mesher", S, "tetrahedral mesher: lattice (paper §4.3) or tetgen (TetGen on the lattice's interfaces)"),
+                             {"lattice", "tetgen"})}));
     t.push_back(make("precedence", Type::Volume, Category::Volume,
                      "volumes combined in order: each fills only space the earlier ones left empty",
                      {variadic("volume", Type::Volume, 2, "the volumes, highest precedence first")}));

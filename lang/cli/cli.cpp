@@ -76,7 +76,8 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [-q|-v] [--diagnostics=text|json]\n"
+    "                  [--no-native] [--improve] [--tets N] [--mesher lattice|tetgen]\n"
+    "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
     "Evaluates the scripts, builds the volumetric model, applies the operations\n"
     "in order and writes the outputs.\n"
@@ -91,6 +92,9 @@ const char* kRunHelp =
     "  --surfaces DIR       also write the layer interfaces as meshes into DIR\n"
     "  --dump-field NAME    write the sampled distance field of NAME\n"
     "  --no-native          do not compile the script's C++ functions\n"
+    "  --improve            improve the tets' shape after meshing (flips, collapses, smoothing)\n"
+    "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
+    "  --mesher NAME        lattice (default) or tetgen, unless a volume sets mesher\n"
     "  -q, --quiet          errors only; -v, --verbose: progress and timings\n"
     "  --diagnostics=FORMAT text (default) or json\n";
 
@@ -373,6 +377,9 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                               {"--surfaces", "", true},
                               {"--dump-field", "", true},
                               {"--no-native", "", false},
+                              {"--tets", "", true},
+                              {"--mesher", "", true},
+                              {"--improve", "", false},
                               {"--quiet", "-q", false},
                               {"--verbose", "-v", false},
                               {"--diagnostics", "", true},
@@ -392,6 +399,16 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (auto m = a.last("--max-memory")) run.max_memory = parse_size(*m);
     run.verbosity = a.has("--quiet") ? 0 : a.has("--verbose") ? 2 : 1;
     run.native = !a.has("--no-native");
+    if (auto t = a.last("--tets")) run.tets = parse_count("--tets", *t, 1);
+    run.improve = a.has("--improve");
+    if (auto m = a.last("--mesher")) {
+        if (*m != "lattice" && *m != "tetgen") {
+            std::string close = lang::closest_match(*m, {"lattice", "tetgen"});
+            throw UsageError{"--mesher: unknown mesher '" + *m + "'; use lattice or tetgen",
+                             close.empty() ? "" : "did you mean '" + close + "'?"};
+        }
+        run.mesher = *m;
+    }
     Reporter reporter(err, diagnostics_format(a), a.has("--quiet"));
 
     DiagnosticEngine diags;

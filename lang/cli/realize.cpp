@@ -17,10 +17,12 @@
 #include "lang/cli/bind_support.h"
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
+#include "runtime/mesh_improve.h"
 #include "runtime/model_io.h"
 #include "runtime/progress.h"
 #include "runtime/render_png.h"
 #include "runtime/sampled_scene.h"
+#include "runtime/tetgen_mesher.h"
 #include "runtime/volume_surface_field.h"
 
 namespace strata::cli {
@@ -54,6 +56,7 @@ public:
 private:
     std::vector<LayeredVolume> volume_node(const Node& node);
     LayerSpec layer(const DValue& value, bool* interior);
+    void finish_mesh(TetModel& model, const Node& node, const std::string& name);
 
     const lang::Program& program_;
     const RunOptions& options_;
@@ -131,6 +134,30 @@ std::vector<LayeredVolume> Realizer::volumes(const DValue& value) {
     return result;
 }
 
+// Paper §4.4 after the lattice: TetGen on its interfaces, or improvement and
+// simplification toward a tet count. A volume's own tets/mesher win over the
+// command line's.
+void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name) {
+    std::size_t target = options_.tets;
+    if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
+    std::string mesher = options_.mesher.empty() ? "lattice" : options_.mesher;
+    if (const DValue* m = node.arg("mesher")) mesher = std::get<std::string>(m->data);
+    if (mesher == "tetgen") {
+        TetgenOptions o;
+        o.target_tets = target;
+        o.progress = options_.verbosity > 0;
+        model = guarded(node.range, [&] { return mesh_tetgen(model, o); });
+    } else if (target > 0 || options_.improve) {
+        ImproveOptions o;
+        o.target_tets = target;
+        o.progress = options_.verbosity > 0;
+        ImproveStats stats = guarded(node.range, [&] { return improve_mesh(model, o); });
+        if (target > 0 && !stats.target_met)
+            strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
+                         std::to_string(target) + ") without degrading interfaces further");
+    }
+}
+
 const TetModel& Realizer::model(const DValue& value, const std::string& name) {
     const Node& node = require_node(value, "volume");
     auto it = model_cache_.find(&node);
@@ -151,6 +178,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         lattice.progress = options_.verbosity > 0;
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
+        finish_mesh(model, node, name);
         if (options_.verbosity > 1)
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
                         std::to_string(sampled.grid.ny) + "x" + std::to_string(sampled.grid.nz) + ", " +

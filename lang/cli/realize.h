@@ -20,6 +20,9 @@ struct RunOptions {
     int verbosity = 1;    // 0 -q, 1 normal, 2 -v
     std::size_t max_memory = std::size_t(8) << 30;
     bool native = true;   // false: --no-native
+    bool improve = false;      // --improve: mesh improvement after the lattice (paper §4.4)
+    std::size_t tets = 0;      // --tets N: simplification target (0: none) unless a volume sets tets
+    std::string mesher;        // --mesher: "lattice" or "tetgen" ("" = lattice) unless a volume sets mesher
 };
 
 // Evaluates operations and writes outputs. Errors go to diags (located where

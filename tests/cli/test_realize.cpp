@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <regex>
 #include <sstream>
 
 #include "support/test_support.h"
@@ -266,6 +267,45 @@ TEST(Realize, SaveThenLoadRoundTrips) {
     EXPECT_FALSE(a.empty());
     EXPECT_EQ(a, b);
     EXPECT_NE(a.find("['A', 'B', 'C']"), std::string::npos) << a;
+}
+
+}  // namespace
+
+namespace {
+
+double json_number(const std::string& json, const std::string& pattern) {
+    std::smatch m;
+    if (!std::regex_search(json, m, std::regex(pattern))) return -1;
+    return std::stod(m[1]);
+}
+
+TEST(RealizeMeshers, TetgenFromTheScriptGivesBoundedAngles) {
+    auto dir = temp_dir("tetgen");
+    write_file(dir / "s.vol",
+               "A = material { }\nB = material { }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.3 } interior_layer { material = B thickness = fill } }\n"
+               "  mesher = tetgen }\n");
+    auto r = run_strata("run s.vol -o s.vtu --resolution 12 -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto info = run_strata("info s.vtu --json", dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_NE(info.out.find("\"conforming\": true"), std::string::npos) << info.out;
+    EXPECT_GE(json_number(info.out, "\"dihedral_deg\": \\{\"min\": ([0-9.eE+-]+)"), 10.0) << info.out;
+    // Both materials survive with about their analytic volumes.
+    double b = std::stod(vtk_eval(dir, "s.vtu", "volume_of(names.index('B'))"));
+    EXPECT_NEAR(b, 4.0 / 3.0 * kPi * std::pow(0.7, 3), 0.05 * 4.0 / 3.0 * kPi * std::pow(0.7, 3));
+}
+
+TEST(RealizeMeshers, UnknownMesherIsAUsageError) {
+    auto dir = temp_dir("mesher-usage");
+    write_file(dir / "s.vol", kShells);
+    auto r = run_strata("run s.vol -o s.vtu --mesher tetgn", dir);
+    EXPECT_EQ(r.exit_code, 64);
+    EXPECT_EQ(r.err,
+              "strata: error: --mesher: unknown mesher 'tetgn'; use lattice or tetgen\n"
+              "strata: note: did you mean 'tetgen'?\n"
+              "Try 'strata run --help'.\n");
 }
 
 }  // namespace
