@@ -1,25 +1,34 @@
-// Closest-point propagation by diagonal sweeps (the orderings of Zhao's fast
-// sweeping method, "A fast sweeping method for Eikonal equations", 2005):
-// each sweep visits the lattice from one corner to the opposite one and
-// offers every vertex the points of its three upwind neighbours (the ones
-// already visited in that sweep). A point thus travels along staircase
+// Closest-point propagation by sweeps (after Zhao's fast sweeping method,
+// "A fast sweeping method for Eikonal equations", 2005, and Danielsson's
+// vector distance transform): each sweep visits the lattice's rows from one
+// edge of the (y, z) square to the opposite one; every row first takes the
+// points of the rows before it along y and z, then passes points along
+// itself forward and backward in x. A point thus travels along staircase
 // paths that hug the straight line from the surface to the vertex, where
 // the vertices on the way share the vertex's nearest point, so the greedy
-// choice at each vertex rarely loses it. Eight sweeps cover every direction.
+// choice at each vertex rarely loses it. Four sweeps (the four (y, z)
+// directions, both x directions in each) cover every direction.
 //
 // Parallel and deterministic (after Detrixhe, Gibou & Min, "A parallel fast
 // sweeping method for the Eikonal equation", 2013, here over bricks): the
-// lattice is cut into bricks, and in one sweep a brick only reads the bricks
-// before it along the three axes, so the bricks on one diagonal plane
-// I + J + K = w (in sweep order) are independent and run in parallel, the
-// planes in turn. Every vertex then reads exactly the neighbour values a
+// rows are grouped into bricks of 8 x 8 rows, and in one sweep a brick only
+// reads the bricks before it along y and z, so the bricks on one diagonal
+// J + K = w (in sweep order) are independent and run in parallel, the
+// diagonals in turn. Every vertex then reads exactly the neighbour values a
 // sequential sweep would give it, whatever the thread count.
+//
+// Speed: during the sweeps an unknown vertex holds its signed squared
+// distance (no square roots until the end). Each row takes the offers of
+// the rows before it all vertices at once (branch-free, so the compiler
+// vectorises it); the recurrences along x keep the previous vertex's point
+// in registers and run several independent rows interleaved.
 #include "runtime/closest_point_transform.h"
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -30,38 +39,62 @@ namespace strata {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr std::uint32_t kSign = 0x80000000u, kMagnitude = 0x7fffffffu;
+
+inline std::uint32_t bits(float f) { return std::bit_cast<std::uint32_t>(f); }
+inline float from_bits(std::uint32_t u) { return std::bit_cast<float>(u); }
+
+// Offers each vertex of a row (values v, sites `site`, at x = xs[i], y, z)
+// the point of the matching vertex of another row (values sv, sites ss).
+// Band vertices (known) keep theirs. Masks instead of branches.
+void offer_row(float* __restrict v, std::int32_t* __restrict site, const std::uint8_t* __restrict known,
+               const float* __restrict sv, const std::int32_t* __restrict ss, const SurfacePoint* __restrict points,
+               const float* __restrict xs, int count, float y, float z) {
+    for (int i = 0; i < count; ++i) {
+        const std::int32_t s = ss[i];
+        const SurfacePoint c = points[s];
+        const float dx = xs[i] - c.x, dy = y - c.y, dz = z - c.z;
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const std::uint32_t vt = bits(v[i]);
+        const std::uint32_t take =
+            (0u - static_cast<std::uint32_t>(d2 < from_bits(vt & kMagnitude))) & (static_cast<std::uint32_t>(known[i]) - 1u);
+        const std::uint32_t offered = bits(d2) | (bits(sv[i]) & kSign);
+        v[i] = from_bits((offered & take) | (vt & ~take));
+        site[i] = static_cast<std::int32_t>((static_cast<std::uint32_t>(s) & take) |
+                                            (static_cast<std::uint32_t>(site[i]) & ~take));
+    }
+}
 
 class Sweeper {
 public:
-    // Brick edge in vertices: a 32 x 8 x 8 brick (rows of 32 floats) keeps a
-    // brick's working set in L2 while leaving dozens of bricks per diagonal.
-    static constexpr int kBx = 32, kBy = 8, kBz = 8;
+    // Rows per brick along y and z: 8 x 8 rows (a few hundred KB at 256^3,
+    // in L2) leave dozens of bricks per diagonal at 256^3.
+    static constexpr int kBy = 8, kBz = 8;
 
-    Sweeper(const Grid& g, std::vector<float>& v, const std::vector<std::uint8_t>& known, std::span<std::int32_t> site,
-            std::span<const SurfacePoint> points)
-        : g_(g), v_(v.data()), known_(known.data()), site_(site.data()), points_(points.data()) {
+    // v: signed squared distances of unknown vertices, the band's values for
+    // known ones (only their signs and sites are read).
+    Sweeper(const Grid& g, float* v, const std::uint8_t* known, std::int32_t* site, const SurfacePoint* points)
+        : g_(g), v_(v), known_(known), site_(site), points_(points) {
         for (int d = 0; d < 3; ++d) {
             const int n = d == 0 ? g.nx : (d == 1 ? g.ny : g.nz);
             coord_[d].resize(n);
             for (int i = 0; i < n; ++i) coord_[d][i] = static_cast<float>(i * g.h);
         }
         layer_ = static_cast<std::ptrdiff_t>(g.nx) * g.ny;
-        bricks_ = {(g.nx + kBx - 1) / kBx, (g.ny + kBy - 1) / kBy, (g.nz + kBz - 1) / kBz};
-        // Bricks by diagonal plane, in sweep coordinates (flipped per sweep).
-        planes_.resize(bricks_[0] + bricks_[1] + bricks_[2] - 2);
-        for (int c = 0; c < bricks_[2]; ++c)
-            for (int b = 0; b < bricks_[1]; ++b)
-                for (int a = 0; a < bricks_[0]; ++a) planes_[a + b + c].push_back({a, b, c});
+        bricks_ = {(g.ny + kBy - 1) / kBy, (g.nz + kBz - 1) / kBz};
+        // Bricks by diagonal, in sweep coordinates (flipped per sweep).
+        diagonals_.resize(bricks_[0] + bricks_[1] - 1);
+        for (int c = 0; c < bricks_[1]; ++c)
+            for (int b = 0; b < bricks_[0]; ++b) diagonals_[b + c].push_back({b, c});
     }
 
-    // One sweep from the corner where each axis runs in direction s[d] (+-1).
-    void sweep(const std::array<int, 3>& s) {
-        for (const auto& plane : planes_) {
-            tbb::parallel_for(std::size_t{0}, plane.size(), [&](std::size_t b) {
-                std::array<int, 3> brick = plane[b];
-                for (int d = 0; d < 3; ++d)
-                    if (s[d] < 0) brick[d] = bricks_[d] - 1 - brick[d];
-                sweep_brick(brick, s);
+    // One sweep from the edge where y and z run in directions sy, sz (+-1).
+    void sweep(int sy, int sz) {
+        for (const auto& diagonal : diagonals_) {
+            tbb::parallel_for(std::size_t{0}, diagonal.size(), [&](std::size_t b) {
+                const int by = sy > 0 ? diagonal[b][0] : bricks_[0] - 1 - diagonal[b][0];
+                const int bz = sz > 0 ? diagonal[b][1] : bricks_[1] - 1 - diagonal[b][1];
+                sweep_brick(by, bz, sy, sz);
             });
         }
     }
@@ -76,18 +109,19 @@ public:
         const int nx = g_.nx, ny = g_.ny, nz = g_.nz;
         tbb::parallel_for(0, nz, [&](int k) {
             const int k0 = std::max(k - 1, 0), k1 = std::min(k + 1, nz - 1);
+            std::vector<std::uint8_t> column(nx);
             for (int j = 0; j < ny; ++j) {
                 const int j0 = std::max(j - 1, 0), j1 = std::min(j + 1, ny - 1);
                 // Band vertices in the 3 x 3 column around each vertex of the
-                // row, counted per i, so rows far from the band are skipped fast.
-                std::vector<std::uint8_t> column(nx, 0);
-                bool any = false;
+                // row, so rows far from the band are skipped fast.
+                std::fill(column.begin(), column.end(), std::uint8_t{0});
+                std::uint8_t any = 0;
                 for (int kk = k0; kk <= k1; ++kk)
                     for (int jj = j0; jj <= j1; ++jj) {
                         const std::uint8_t* row = known_ + g_.index(0, jj, kk);
                         for (int i = 0; i < nx; ++i) {
                             column[i] |= row[i];
-                            any |= row[i] != 0;
+                            any |= row[i];
                         }
                     }
                 if (!any) continue;
@@ -102,23 +136,30 @@ public:
                     // if they differ; a diagonal one may lie across a thin
                     // band. Without one the sweeps reach the vertex instead.
                     float sign = 0;
-                    const std::ptrdiff_t face[6] = {i > 0 ? t - 1 : t, i + 1 < nx ? t + 1 : t,
-                                                    j > 0 ? t - nx : t, j + 1 < ny ? t + nx : t,
+                    const std::ptrdiff_t face[6] = {i > 0 ? t - 1 : t,      i + 1 < nx ? t + 1 : t,
+                                                    j > 0 ? t - nx : t,     j + 1 < ny ? t + nx : t,
                                                     k > 0 ? t - layer_ : t, k + 1 < nz ? t + layer_ : t};
                     for (std::ptrdiff_t n : face)
                         if (n != t && known_[n] && std::fabs(v_[n]) > std::fabs(sign)) sign = v_[n];
                     if (sign == 0) continue;
                     // Points, though, may come from any band neighbour: each is on the surface.
                     const float x = coord_[0][i];
-                    float best = std::numeric_limits<float>::infinity(), ignored = 0;
+                    float best = kInf;
                     std::int32_t best_site = site_[t];
                     for (int kk = k0; kk <= k1; ++kk)
                         for (int jj = j0; jj <= j1; ++jj)
                             for (int ii = i0; ii <= i1; ++ii) {
                                 const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g_.index(ii, jj, kk));
-                                if (known_[n]) offer(n, x, y, z, best, best_site, ignored);
+                                if (!known_[n]) continue;
+                                const SurfacePoint c = points_[site_[n]];
+                                const float dx = x - c.x, dy = y - c.y, dz = z - c.z;
+                                const float d2 = dx * dx + dy * dy + dz * dz;
+                                if (d2 < best) {
+                                    best = d2;
+                                    best_site = site_[n];
+                                }
                             }
-                    v_[t] = std::copysign(std::sqrt(best), sign);
+                    v_[t] = std::copysign(best, sign);
                     site_[t] = best_site;
                 }
             }
@@ -126,70 +167,86 @@ public:
     }
 
 private:
-    void sweep_brick(const std::array<int, 3>& brick, const std::array<int, 3>& s) {
-        const int edge[3] = {kBx, kBy, kBz};
-        const int dims[3] = {g_.nx, g_.ny, g_.nz};
-        int first[3], last[3];  // vertex range of the brick, in visiting order (last inclusive)
-        for (int d = 0; d < 3; ++d) {
-            int lo = brick[d] * edge[d], hi = std::min(lo + edge[d], dims[d]) - 1;
-            first[d] = s[d] > 0 ? lo : hi;
-            last[d] = s[d] > 0 ? hi : lo;
-        }
-        // The vertex where each axis starts in this sweep has no upwind
-        // neighbour along it (the vertex itself stands in: it offers nothing new).
-        const int start[3] = {s[0] > 0 ? 0 : g_.nx - 1, s[1] > 0 ? 0 : g_.ny - 1, s[2] > 0 ? 0 : g_.nz - 1};
-        const std::ptrdiff_t up_x = s[0], up_y = static_cast<std::ptrdiff_t>(s[1]) * g_.nx, up_z = s[2] * layer_;
-        const int len_x = (last[0] - first[0]) * s[0] + 1, len_y = (last[1] - first[1]) * s[1] + 1;
-        for (int k = first[2];; k += s[2]) {
-            const float z = coord_[2][k];
-            const bool has_z = k != start[2];
-            // The brick's rows in this plane are visited skewed: at step m
-            // row r is at position m - r along x. Each vertex's upwind
-            // neighbours along x and y were visited at step m - 1, so the
-            // rows' dependency chains (through the x neighbour just
-            // written) are independent within a step and the processor
-            // overlaps them, instead of waiting on one chain at a time.
-            for (int m = 0; m < len_x + len_y - 1; ++m) {
-                const int r_lo = std::max(0, m - (len_x - 1)), r_hi = std::min(len_y - 1, m);
-                for (int r = r_lo; r <= r_hi; ++r) {
-                    const int j = first[1] + r * s[1], i = first[0] + (m - r) * s[0];
-                    const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(g_.index(i, j, k));
-                    if (known_[t]) continue;
-                    // Branch-free choice among the three upwind points: which
-                    // one wins is data dependent and would mispredict; a
-                    // missing neighbour is stood in for by the vertex itself.
-                    const std::ptrdiff_t nx = i == start[0] ? t : t - up_x;
-                    const std::ptrdiff_t ny = j == start[1] ? t : t - up_y;
-                    const std::ptrdiff_t nz = has_z ? t - up_z : t;
-                    const float x = coord_[0][i], y = coord_[1][j];
-                    const std::int32_t own = site_[t];
-                    float vt = v_[t];
-                    float best = vt * vt;
-                    std::int32_t best_site = own;
-                    offer(nx, x, y, z, best, best_site, vt);
-                    offer(ny, x, y, z, best, best_site, vt);
-                    offer(nz, x, y, z, best, best_site, vt);
-                    if (best_site != own) {
-                        v_[t] = std::copysign(std::sqrt(best), vt);
-                        site_[t] = best_site;
-                    }
-                }
+    void sweep_brick(int by, int bz, int sy, int sz) {
+        // Rows of the brick in visiting order (last inclusive).
+        const int y_lo = by * kBy, y_hi = std::min(y_lo + kBy, g_.ny) - 1;
+        const int z_lo = bz * kBz, z_hi = std::min(z_lo + kBz, g_.nz) - 1;
+        const int first_y = sy > 0 ? y_lo : y_hi, first_z = sz > 0 ? z_lo : z_hi;
+        // The row where each axis starts in this sweep has no row before it.
+        const int start_y = sy > 0 ? 0 : g_.ny - 1, start_z = sz > 0 ? 0 : g_.nz - 1;
+        const std::ptrdiff_t up_y = static_cast<std::ptrdiff_t>(sy) * g_.nx, up_z = sz * layer_;
+        const int nx = g_.nx;
+        const float* xs = coord_[0].data();
+        const int rows_y = y_hi - y_lo + 1, rows_z = z_hi - z_lo + 1;
+        // Rows in diagonal order: row (a, b) (a-th along y, b-th along z in
+        // sweep order) only depends on (a - 1, b) and (a, b - 1), so the rows
+        // with a + b = d are independent once diagonal d - 1 is done. Their
+        // x recurrences, each a chain of dependent steps, run interleaved so
+        // the processor overlaps them.
+        for (int d = 0; d < rows_y + rows_z - 1; ++d) {
+            Lane lanes[std::min(kBy, kBz)];  // a diagonal holds at most this many rows
+            int nlanes = 0;
+            for (int b = std::max(0, d - (rows_y - 1)); b <= std::min(d, rows_z - 1); ++b) {
+                const int j = first_y + (d - b) * sy, k = first_z + b * sz;
+                const float y = coord_[1][j], z = coord_[2][k];
+                const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(g_.index(0, j, k));
+                if (j != start_y)
+                    offer_row(v_ + row, site_ + row, known_ + row, v_ + row - up_y, site_ + row - up_y, points_, xs, nx, y, z);
+                if (k != start_z)
+                    offer_row(v_ + row, site_ + row, known_ + row, v_ + row - up_z, site_ + row - up_z, points_, xs, nx, y, z);
+                lanes[nlanes++] = Lane{row, y, z, 0, {}, 0};
             }
-            if (k == last[2]) break;
+            along_x(lanes, nlanes, 1, 0, nx - 1);
+            along_x(lanes, nlanes, -1, nx - 1, 0);
         }
     }
 
-    // Offers the point of neighbour n to a vertex at (x, y, z) whose best so
-    // far is at squared distance `best` (site best_site, signed value `sign`).
-    void offer(std::ptrdiff_t n, float x, float y, float z, float& best, std::int32_t& best_site, float& sign) const {
-        const std::int32_t sn = site_[n];
-        const SurfacePoint c = points_[sn];
-        const float dx = x - c.x, dy = y - c.y, dz = z - c.z;
-        const float d2 = dx * dx + dy * dy + dz * dz;
-        const bool take = d2 < best;
-        best = take ? d2 : best;
-        best_site = take ? sn : best_site;
-        sign = take ? v_[n] : sign;
+    // One row's recurrence along x: the point its previous vertex ended with.
+    struct Lane {
+        std::ptrdiff_t row;
+        float y, z;
+        std::int32_t prev_site;
+        SurfacePoint prev;
+        std::uint32_t prev_sign;
+    };
+
+    // The recurrence along x over rows, from `first` to `last` in steps sx:
+    // each vertex is offered the point its predecessor ended with, kept in
+    // the lane (the critical path is one distance and one comparison per
+    // vertex, and the lanes' paths are independent).
+    void along_x(Lane* lanes, int nlanes, int sx, int first, int last) {
+        if (first == last) return;
+        int i = first + sx;
+        const float* xs = coord_[0].data();
+        for (int l = 0; l < nlanes; ++l) {
+            Lane& ln = lanes[l];
+            const std::ptrdiff_t p = ln.row + i - sx;
+            ln.prev_site = site_[p];
+            ln.prev = points_[ln.prev_site];
+            ln.prev_sign = bits(v_[p]) & kSign;
+        }
+        for (;; i += sx) {
+            const float x = xs[i];
+            for (int l = 0; l < nlanes; ++l) {
+                Lane& ln = lanes[l];
+                const std::ptrdiff_t t = ln.row + i;
+                const float dx = x - ln.prev.x, dy = ln.y - ln.prev.y, dz = ln.z - ln.prev.z;
+                const float d2 = dx * dx + dy * dy + dz * dz;
+                const std::uint32_t vt = bits(v_[t]);
+                const std::int32_t own_site = site_[t];
+                const SurfacePoint own = points_[own_site];
+                const bool take = (d2 < from_bits(vt & kMagnitude)) & (known_[t] == 0);
+                const std::uint32_t now = take ? (bits(d2) | ln.prev_sign) : vt;
+                v_[t] = from_bits(now);
+                ln.prev_site = take ? ln.prev_site : own_site;
+                site_[t] = ln.prev_site;
+                ln.prev.x = take ? ln.prev.x : own.x;
+                ln.prev.y = take ? ln.prev.y : own.y;
+                ln.prev.z = take ? ln.prev.z : own.z;
+                ln.prev_sign = now & kSign;
+            }
+            if (i == last) break;
+        }
     }
 
     const Grid& g_;
@@ -199,8 +256,8 @@ private:
     const SurfacePoint* points_;
     std::vector<float> coord_[3];
     std::ptrdiff_t layer_ = 0;
-    std::array<int, 3> bricks_;
-    std::vector<std::vector<std::array<int, 3>>> planes_;
+    std::array<int, 2> bricks_;                        // along y, z
+    std::vector<std::vector<std::array<int, 2>>> diagonals_;
 };
 
 }  // namespace
@@ -214,40 +271,37 @@ void propagate_closest_points(const Grid& grid, std::vector<float>& values, cons
     if (n == 0) return;
     if (points.size() >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
         throw RuntimeError(ErrorKind::Resource, "propagate_closest_points: too many surface points");
-    // Unknown vertices start with no point (+inf, which every point beats).
-    tbb::parallel_for(0, grid.nz, [&](int k) {
-        const std::size_t first = grid.index(0, 0, k), last = first + static_cast<std::size_t>(grid.nx) * grid.ny;
-        for (std::size_t i = first; i < last; ++i) {
-            if (known[i]) {
-                if (site[i] < 0 || static_cast<std::size_t>(site[i]) >= points.size())
-                    throw RuntimeError(ErrorKind::Internal, "propagate_closest_points: a known vertex has no site");
-            } else {
-                values[i] = kInf;
-            }
-        }
-    });
+    for (std::size_t i = 0; i < n; ++i)
+        if (known[i] && (site[i] < 0 || static_cast<std::size_t>(site[i]) >= points.size()))
+            throw RuntimeError(ErrorKind::Internal, "propagate_closest_points: a band vertex has no surface point");
     // The points with a sentinel last, infinitely far: the site of vertices
-    // no point has reached yet.
+    // no point has reached yet (+inf, which every point beats).
     std::vector<SurfacePoint> sites(points.begin(), points.end());
     const std::int32_t none = static_cast<std::int32_t>(sites.size());
     sites.push_back({kInf, kInf, kInf});
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-        if (!known[i]) site[i] = none;
+    const std::size_t layer = static_cast<std::size_t>(grid.nx) * grid.ny;
+    tbb::parallel_for(0, grid.nz, [&](int k) {
+        for (std::size_t i = k * layer; i < (k + 1) * layer; ++i)
+            if (!known[i]) {
+                values[i] = kInf;
+                site[i] = none;
+            }
     });
-    Sweeper sweeper(grid, values, known, site, sites);
+    Sweeper sweeper(grid, values.data(), known.data(), site.data(), sites.data());
     sweeper.seed_next_to_band();
-    static constexpr std::array<std::array<int, 3>, 8> kOrders = {{{1, 1, 1},
-                                                                   {-1, -1, -1},
-                                                                   {-1, 1, 1},
-                                                                   {1, -1, -1},
-                                                                   {1, -1, 1},
-                                                                   {-1, 1, -1},
-                                                                   {1, 1, -1},
-                                                                   {-1, -1, 1}}};
-    for (int round = 0; round < std::max(options.rounds, 1); ++round)
-        for (const auto& s : kOrders) sweeper.sweep(s);
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-        if (site[i] == none) site[i] = -1;
+    for (int round = 0; round < std::max(options.rounds, 1); ++round) {
+        sweeper.sweep(1, 1);
+        sweeper.sweep(-1, -1);
+        sweeper.sweep(-1, 1);
+        sweeper.sweep(1, -1);
+    }
+    // Squared distances back to distances.
+    tbb::parallel_for(0, grid.nz, [&](int k) {
+        for (std::size_t i = k * layer; i < (k + 1) * layer; ++i)
+            if (!known[i]) {
+                values[i] = std::copysign(std::sqrt(std::fabs(values[i])), values[i]);
+                if (site[i] == none) site[i] = -1;
+            }
     });
 }
 

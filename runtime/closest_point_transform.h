@@ -26,8 +26,8 @@ struct SurfacePoint {
 };
 
 struct ClosestPointOptions {
-    // Rounds of the eight diagonal sweeps. One round reaches every vertex
-    // from every direction; more catch points lost across medial surfaces.
+    // Rounds of the four sweeps. One round reaches every vertex from every
+    // direction; more catch the odd point lost across medial surfaces.
     int rounds = 1;
 };
 
