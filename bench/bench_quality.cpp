@@ -7,10 +7,11 @@
 // if /work/shared/data/meshes/armadillo.obj exists, a layered armadillo
 // (a skin of 0.03 over a core, armadillo_cells cells, default 48).
 // For each mesher: tets, seconds, min/max dihedral, tets under 10 degrees,
-// mean radius ratio, and for the spheres the worst material volume error vs
-// the analytic volume and the interface Hausdorff distance to the true
-// spheres (sampled interface points, both ways for the mesh side), in units
-// of the lattice spacing h.
+// mean radius ratio, the worst material volume error (spheres: vs the
+// analytic volumes; armadillo: vs the lattice model) and the distance from
+// the interfaces to the true level sets (max over sampled interface points
+// of |distance - level|; spheres: analytic, armadillo: exact mesh
+// distance), in units of the lattice spacing h.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -311,8 +312,8 @@ int main(int argc, char** argv) {
         LayeredVolume v;
         v.name = "armadillo";
         v.field = field;
-        LayerSpec skin{mat(0), 0.03 * size, false}, flesh{mat(1), 0, true};
-        v.interior = {skin, flesh};
+        LayerSpec skin_layer{mat(0), 0.03 * size, false}, flesh{mat(1), 0, true};
+        v.interior = {skin_layer, flesh};
         scene.precedence.push_back(v);
         SamplingOptions so;
         so.resolution = arm_cells;
@@ -321,8 +322,30 @@ int main(int argc, char** argv) {
         LatticeOptions lo;
         lo.progress = false;
         TetModel lattice = mesh_lattice(ss, scene.materials, lo);
-        std::fprintf(stderr, "armadillo: %d cells, h = %.4f\n", arm_cells, ss.grid.h);
-        run_model("armadillo", lattice, seconds_since(t0), ss.grid.h, [](Row&, const TetModel&) {});
+        const double h = ss.grid.h, skin = 0.03 * size;
+        std::fprintf(stderr, "armadillo: %d cells, h = %.4f, skin %.4f\n", arm_cells, h, skin);
+        std::vector<double> vol0(2, 0.0);
+        for (int32_t t = 0; t < lattice.num_tets(); ++t) vol0[lattice.tet_material[t]] += lattice.tet_volume(t);
+        run_model("armadillo", lattice, seconds_since(t0), h, [&](Row& r, const TetModel& m) {
+            // volume error against the lattice model (no analytic volume here)
+            std::vector<double> vol(2, 0.0);
+            for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
+            r.volume_error = std::max(std::abs(vol[0] - vol0[0]) / vol0[0], std::abs(vol[1] - vol0[1]) / vol0[1]);
+            // interfaces vs the true level sets of the exact mesh distance:
+            // skin|air at 0, skin|flesh at -skin, flesh|air (where the skin
+            // vanishes) at 0; every 7th triangle's samples
+            double worst = 0;
+            for (const InterfaceSurface& is : m.interface_surfaces()) {
+                const double level = is.b == kNoMaterial ? 0.0 : -skin;
+                for (std::size_t i = 0; i < is.mesh.triangles.size(); i += 7) {
+                    const auto& t = is.mesh.triangles[i];
+                    const Vec3 &a = is.mesh.positions[t[0]], &b = is.mesh.positions[t[1]], &c = is.mesh.positions[t[2]];
+                    for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0})
+                        worst = std::max(worst, std::abs(field->eval(p) - level));
+                }
+            }
+            r.hausdorff_h = worst / h;
+        });
     } else {
         std::printf("(armadillo skipped: %s not found)\n", arm.c_str());
     }

@@ -111,13 +111,15 @@ private:
         return -1;
     }
     // A new triangle (normal n, twice its area long) may turn at most the
-    // limit from the old one (o). An old triangle far smaller than the new
-    // one (a sliver of a cut) has no meaningful normal: the new one is then
-    // compared with the area-weighted normal of the neighbourhood.
+    // limit from the old one (o) or from the area-weighted normal of the
+    // neighbourhood (around); an old triangle far smaller than the new one
+    // (a sliver of a cut) has no meaningful normal and only the latter counts.
+    // (Either comparison may pass: the old normals of thin triangles are
+    // noisy, and a fold still turns the new one against both.)
     bool normal_ok(const Vec3& o, const Vec3& n, const Vec3& around) const {
         const double lo = length(o), ln = length(n);
         if (!(ln > 1e-10 * o_.h * o_.h)) return false;
-        if (lo >= 0.05 * ln) return dot(o, n) >= cos_limit_ * lo * ln;
+        if (lo >= 0.05 * ln && dot(o, n) >= cos_limit_ * lo * ln) return true;
         const double la = length(around);
         return la > 0 && dot(around, n) >= cos_limit_ * la * ln;
     }
@@ -193,8 +195,11 @@ private:
     }
 
     // --- collapses ------------------------------------------------------
-    bool try_collapse(int32_t a, int32_t b, SurfaceRemeshStats& st) {
-        if (locked_[a]) return false;
+    // a merges into b; with `midpoint`, b moves to the middle of the edge
+    // (projected onto the original surface), which halves how far the
+    // surface moves at a needle on a curved surface.
+    bool try_collapse(int32_t a, int32_t b, bool midpoint, SurfaceRemeshStats& st) {
+        if (locked_[a] || (midpoint && locked_[b])) return false;
         std::vector<int32_t> et = edge_tris(a, b);
         if (et.size() != 2) return false;
         // link condition: a and b share exactly the two opposite vertices
@@ -213,15 +218,19 @@ private:
         std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
         if (common.size() != 2) return false;
         const int64_t label = s_.labels[et[0]];
+        const Vec3 old_a = P(a), old_b = P(b);
+        Vec3 target = old_b;
+        if (midpoint && !ref_.project((old_a + old_b) * 0.5, label, target)) return false;
         // An edge far below h (a cut through a lattice vertex makes clusters
         // of nearly coincident vertices) goes whatever the angles and the
         // noise-level normals of the triangles there say; only topology and
         // the distance to the original surface count.
-        const bool tiny = length(P(a) - P(b)) < 0.01 * o_.h;
+        const bool tiny = length(old_a - old_b) < 0.01 * o_.h;
         double old_min = 180, new_min = 180;
         std::vector<std::pair<int32_t, Tri>> changed;
+        std::vector<Vec3> old_normals;
         std::vector<Tri> fresh;
-        const Vec3 around = star_normal(a);
+        const Vec3 around = star_normal(a) + (midpoint ? star_normal(b) : Vec3{0, 0, 0});
         for (int32_t t : vt_[a]) {
             const Tri& k = s_.triangles[t];
             old_min = std::min(old_min, angle(k));
@@ -229,15 +238,33 @@ private:
             Tri n = k;
             for (int32_t& v : n)
                 if (v == a) v = b;
-            const Vec3 nn = normal(n);
-            if (tiny ? !(length(nn) > 1e-14 * o_.h * o_.h) : !normal_ok(normal(k), nn, around)) return false;
-            if (!near_reference(n, label)) return false;
-            new_min = std::min(new_min, angle(n));
             changed.push_back({t, n});
+            old_normals.push_back(normal(k));
+        }
+        if (midpoint)
+            for (int32_t t : vt_[b]) {
+                const Tri& k = s_.triangles[t];
+                old_min = std::min(old_min, angle(k));
+                if (k[0] == a || k[1] == a || k[2] == a) continue;
+                changed.push_back({t, k});
+                old_normals.push_back(normal(k));
+            }
+        s_.positions[b] = target;
+        bool ok = !changed.empty();
+        for (std::size_t i = 0; ok && i < changed.size(); ++i) {
+            const Tri& n = changed[i].second;
+            const Vec3 nn = normal(n);
+            if (tiny ? !(length(nn) > 1e-14 * o_.h * o_.h) : !normal_ok(old_normals[i], nn, around)) ok = false;
+            else if (!near_reference(n, label)) ok = false;
+            new_min = std::min(new_min, angle(n));
             fresh.push_back(n);
         }
-        if (fresh.empty() || (!tiny && new_min < old_min)) return false;
-        if (distance_to(P(a), fresh) > tol_) return false;
+        if (ok && !tiny && new_min < old_min) ok = false;
+        if (ok && (distance_to(old_a, fresh) > tol_ || distance_to(old_b, fresh) > tol_)) ok = false;
+        if (!ok) {
+            s_.positions[b] = old_b;
+            return false;
+        }
         for (int32_t t : et) kill(t);
         for (auto& [t, n] : changed) set_tri(t, n);
         ++st.collapses;
@@ -255,7 +282,7 @@ private:
             }
             if (bl >= o_.collapse_below * o_.h) continue;  // slivers without a short edge are for flipping
             const int32_t a = k[best], b = k[(best + 1) % 3];
-            if (!try_collapse(a, b, st)) try_collapse(b, a, st);
+            if (!try_collapse(a, b, false, st) && !try_collapse(b, a, false, st)) try_collapse(a, b, true, st);
         }
     }
 
