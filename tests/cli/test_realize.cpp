@@ -71,23 +71,27 @@ std::string vtk_eval(const fs::path& dir, const std::string& file, const std::st
     return r.out;
 }
 
+// A unit sphere painted by `red`, coated by a 0.1 exterior layer whose speed is
+// painted { attribute = red min = 1 max = max_speed }, built at 48 cells.
+fs::path painted_ball(const std::string& tag, double (*red)(double), double max_speed) {
+    auto dir = temp_dir(tag);
+    write_file(dir / "ball.obj", colored_sphere_obj(red));
+    write_file(dir / "ball.vol",
+               "CORE = material { }\nCOAT = material { }\nBALL = volume {\n"
+               "  distance_field = surface_mesh { file = ball.obj velocity = painted { attribute = red min = 1 max = " +
+                   std::to_string(max_speed) + " } }\n"
+               "  layers = {\n    interior_layer { material = CORE thickness = fill }\n"
+               "    exterior_layer { material = COAT thickness = 0.1 } } }\n");
+    auto r = run_strata("run ball.vol -o ball.vtu --resolution 48 -q", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return dir;
+}
+
 double red_one(double) { return 1.0; }
 double red_by_height(double y) { return (y + 1) / 2; }
 
 TEST(Realize, PaintedVelocityScalesLayerThickness) {
-    auto dir = temp_dir("painted");
-    write_file(dir / "ball.obj", colored_sphere_obj(red_one));
-    write_file(dir / "ball.vol", R"(
-CORE = material { }
-COAT = material { }
-BALL = volume {
-  distance_field = surface_mesh { file = ball.obj velocity = painted { attribute = red min = 1 max = 2 } }
-  layers = {
-    interior_layer { material = CORE thickness = fill }
-    exterior_layer { material = COAT thickness = 0.1 } } }
-)");
-    auto r = run_strata("run ball.vol -o ball.vtu --resolution 48 -q", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto dir = painted_ball("painted", red_one, 2);
     // Red = 1 everywhere gives speed 2: the 0.1 layer is 0.2 thick.
     double coat = std::stod(vtk_eval(dir, "ball.vtu", "volume_of(names.index('COAT'))"));
     double expected = 4.0 / 3.0 * kPi * (std::pow(1.2, 3) - 1.0);
@@ -95,19 +99,7 @@ BALL = volume {
 }
 
 TEST(Realize, PaintedVelocityFollowsThePaint) {
-    auto dir = temp_dir("painted-gradient");
-    write_file(dir / "ball.obj", colored_sphere_obj(red_by_height));
-    write_file(dir / "ball.vol", R"(
-CORE = material { }
-COAT = material { }
-BALL = volume {
-  distance_field = surface_mesh { file = ball.obj velocity = painted { attribute = red min = 1 max = 3 } }
-  layers = {
-    interior_layer { material = CORE thickness = fill }
-    exterior_layer { material = COAT thickness = 0.1 } } }
-)");
-    auto r = run_strata("run ball.vol -o ball.vtu --resolution 48 -q", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto dir = painted_ball("painted-gradient", red_by_height, 3);
     // Speed 3 at the top (red 1), 1 at the bottom (red 0): the coat reaches
     // y = 1.3 above and y = -1.1 below.
     std::string out = vtk_eval(dir, "ball.vtu",
