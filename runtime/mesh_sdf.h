@@ -8,9 +8,10 @@
 // intersections, and from the generalized winding number (|w| > 1/2 is
 // inside) otherwise, with a warning naming the defects. (A manifold,
 // consistently oriented mesh whose only defect is holes keeps pseudo-normal
-// signs away from the hole rims and uses w near them.) Fast marching then
-// carries the distance out as far as `band` (beyond the exact band); near a
-// hole's virtual cap the far signs are re-derived from w.
+// signs away from the hole rims and uses w near them.) Beyond the exact band,
+// each vertex's nearest triangle is propagated outward by parallel sweeps
+// (runtime/closest_point_transform.h) and its exact distance taken, as far as
+// `band`; near a hole's virtual cap the far signs are re-derived from w.
 //
 // eval(): the exact signed distance at one point (CGAL AABB tree + the same
 // sign test), for point queries and tests.
@@ -26,7 +27,7 @@
 namespace strata {
 
 struct MeshFieldOptions {
-    // Exact distances within this many grid cells of the surface; beyond, fast marching.
+    // Exact distances within this many grid cells of the surface; beyond, closest-point propagation.
     double exact_band_cells = 3.0;
     enum class Inside { Automatic, PseudoNormals, WindingNumbers };
     Inside inside = Inside::Automatic;
