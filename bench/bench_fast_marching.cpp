@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "runtime/closest_point_transform.h"
+#include "bench/bench_timing.h"
 #include "runtime/fast_marching.h"
 #include "runtime/grid.h"
 
@@ -24,15 +25,8 @@ using namespace strata;
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double cpu_seconds() {
-    rusage u;
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using bench::cpu_seconds;
+using bench::seconds_since;
 
 void run(int n) {
     Grid g;

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "runtime/fast_marching.h"
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
@@ -33,15 +34,8 @@ using namespace strata;
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double cpu_seconds() {
-    rusage u;
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using bench::cpu_seconds;
+using bench::seconds_since;
 
 struct Timing {
     double wall = 1e300, cpu = 1e300;  // best of the runs, each

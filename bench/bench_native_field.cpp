@@ -14,6 +14,7 @@
 #include <memory>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "lang/cli/bind_native.h"
 #include "lang/evaluator.h"
 #include "lang/parser.h"
@@ -29,9 +30,7 @@ float SPHERE(Vec3f &p, float radius = 1.0) {
   return sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z()) - radius; }
 )";
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using strata::bench::seconds_since;
 
 // Best of `repeats` (the least disturbed by other load on the machine).
 template <class F>
