@@ -208,6 +208,7 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         ImproveOptions o;
         o.progress = false;
         o.length_scale = h;
+        if (const char* e = std::getenv("BENCH_TOL")) o.interface_tolerance = std::atof(e);
         auto t0 = std::chrono::steady_clock::now();
         ImproveStats st = improve_mesh(m, o);
         Row r = measure(name, "lattice+improve", m, lattice_seconds + seconds_since(t0));

@@ -170,7 +170,7 @@ TEST(MeshImprove, TwoSpherePrecedenceKeepsItsJunction) {
 }
 
 TEST(MeshImprove, IsDeterministicAndKeepsTetParameters) {
-    TetModel lattice = mesh_lattice(nested_precedence(8), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel lattice = mesh_lattice(nested_precedence(6), table({"crust", "mantle", "core"}), quiet_lattice());
     lattice.ensure_tet_params();
     TetModel a = lattice, b = lattice;
     improve_mesh(a, quiet(lattice.tets.size() * 2 / 3));

@@ -92,8 +92,10 @@ TEST(TetgenMesher, EnclosedAirStaysEmpty) {
     s.grid = cube_grid(1.1, 12);
     s.volumes.push_back(sample(s.grid, "shell", sphere({0, 0, 0}, 1.0), {{-0.4, 0.0, mat(0)}}));
     const TetModel lattice = mesh_lattice(s, table({"shell"}), quiet_lattice());
+    TetgenOptions o = quiet();
+    o.improve = false;  // (tested elsewhere; the cavity is TetGen's business)
     TetgenStats st;
-    TetModel m = mesh_tetgen(lattice, quiet(), &st);
+    TetModel m = mesh_tetgen(lattice, o, &st);
     expect_sound(m);
     EXPECT_GT(st.dropped_tets, 0u);
     for (int32_t t = 0; t < m.num_tets(); ++t) ASSERT_GT(length(m.tet_centroid(t)), 0.5) << "a tet in the cavity";
