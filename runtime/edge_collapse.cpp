@@ -58,7 +58,7 @@ bool intersection_within(const std::vector<T>& x, const std::vector<T>& y, const
 
 }  // namespace
 
-double MeshWork::collapse_value(int32_t v, int32_t w) const {
+double MeshWork::collapse_value(int32_t v, int32_t w, double need) const {
     double after = INFINITY;
     for (int32_t t : vt[v]) {
         if (tet_has(tets[t], w)) continue;
@@ -66,6 +66,7 @@ double MeshWork::collapse_value(int32_t v, int32_t w) const {
         *std::find(n.begin(), n.end(), v) = w;
         if (!(volume(n) > vol_eps)) return -INFINITY;
         after = std::min(after, score(n));
+        if (after < need) return -INFINITY;
     }
     return after;
 }

@@ -51,7 +51,7 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
             nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
             const double need = std::min(before, w.collapse_floor);
             for (int32_t x : nb) {
-                double value = w.collapse_value(v, x);
+                double value = w.collapse_value(v, x, need);
                 if (value >= need) cands.push_back({value, v, x});
             }
         }

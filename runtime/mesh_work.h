@@ -133,8 +133,9 @@ public:
     bool try_edge_flip(int32_t t, int e, ImproveStats& st);    // 3->2, 2->2, 4->4
     bool try_collapse(int32_t v, int32_t w, ImproveStats& st); // v onto w
     // Minimum quality of v's tets after collapsing onto w (-inf: one would
-    // not be positive); the cheap part of try_collapse, to rank candidates.
-    double collapse_value(int32_t v, int32_t w) const;
+    // not be positive, or falls below `need`); the cheap part of
+    // try_collapse, to rank candidates.
+    double collapse_value(int32_t v, int32_t w, double need = -INFINITY) const;
     // Simplifying, a collapse may lower the minimum quality around as long
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;

@@ -32,18 +32,22 @@ void tet_solid_angles(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d
 
 double tet_min_solid_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
     // The numerator |A.(B x C)| = 6 |volume| is the same at every corner, so
-    // the smallest angle is at the corner with the largest denominator: one
-    // atan2 instead of four.
-    const Vec3 p[4] = {a, b, c, d};
-    double num = 0, den = -INFINITY;
-    for (int i = 0; i < 4; ++i) {
-        const Vec3 &o = p[i], A = p[(i + 1) % 4] - o, B = p[(i + 2) % 4] - o, C = p[(i + 3) % 4] - o;
-        const double la = length(A), lb = length(B), lc = length(C);
-        const double dn = la * lb * lc + dot(A, B) * lc + dot(A, C) * lb + dot(B, C) * la;
-        if (i == 0) num = std::abs(dot(A, cross(B, C)));
-        den = std::max(den, dn);
-    }
-    return 2.0 * std::atan2(num, den);
+    // the smallest angle is at the corner with the largest denominator
+    // abc + (A.B)c + (A.C)b + (B.C)a: one atan2 instead of four, and the six
+    // edge lengths computed once.
+    const Vec3 ab = b - a, ac = c - a, ad = d - a, bc = c - b, bd = d - b, cd = d - c;
+    const double lab = length(ab), lac = length(ac), lad = length(ad), lbc = length(bc), lbd = length(bd),
+                 lcd = length(cd);
+    const double num = std::abs(dot(ab, cross(ac, ad)));
+    // corner a: edges ab, ac, ad
+    const double da = lab * lac * lad + dot(ab, ac) * lad + dot(ab, ad) * lac + dot(ac, ad) * lab;
+    // corner b: edges ba, bc, bd
+    const double db = lab * lbc * lbd - dot(ab, bc) * lbd - dot(ab, bd) * lbc + dot(bc, bd) * lab;
+    // corner c: edges ca, cb, cd
+    const double dc = lac * lbc * lcd + dot(ac, bc) * lcd - dot(ac, cd) * lbc - dot(bc, cd) * lac;
+    // corner d: edges da, db, dc
+    const double dd = lad * lbd * lcd + dot(ad, bd) * lcd + dot(ad, cd) * lbd + dot(bd, cd) * lad;
+    return 2.0 * std::atan2(num, std::max(std::max(da, db), std::max(dc, dd)));
 }
 
 double quality_shape_term(double min_solid_angle) {
