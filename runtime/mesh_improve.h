@@ -4,9 +4,10 @@
 //
 //   for q = 0 .. 10:
 //     T = { tets with Quality(t) <= q }        (runtime/tet_quality.h)
-//     for each t in T try: 3->2, 2->3 and 2->2 flips (plus the 4->4 flip
-//       that is a 2->2 flip on each side of an interface), half-edge
-//       collapses, moving a vertex to the average of its neighbours
+//     for each t in T try: 2->3 flips and edge removals (3->2, 4->4, larger
+//       rings; across an interface the 2->2 flip on each side, on the outer
+//       boundary the 2->2 flip), half-edge collapses, moving a vertex to the
+//       average of its neighbours (then optimisation-based smoothing)
 //
 // An action is refused if it lowers the minimum Quality of the tets it
 // touches, inverts or flattens a tet, mixes materials (flips only among tets
@@ -17,8 +18,10 @@
 // interface(s); the new interface triangles must stay within tol * h of the
 // original interface, keep their normals (no flips, bounded turn), and each
 // material's volume must stay within `volume_tolerance` of the original.
-// If the target count is not met after a pass, the interface tolerance is
-// relaxed and the loop repeated (as the paper says).
+// If the target count is not met after a pass, the interface and volume
+// tolerances are relaxed (as the paper says) and the collapse quality floor
+// lowered (see simplify_floor), and the loop repeated. docs/mesh-quality.md
+// has the details and measurements.
 //
 // Sequential and deterministic: the same model in gives the same model out.
 #pragma once

@@ -170,7 +170,6 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         cur = next;
     }
     if (!open && ring[k] != ring[0]) return false;
-    const int nr = open ? k + 1 : k;
 
     // The sides: runs of one material along the ring.
     struct Side {
@@ -265,7 +264,6 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         // a one-tet side's tet joins the other side
     }
     if (!(built.value > before + kGain)) return false;
-    (void)nr;
 
     std::vector<std::pair<MaterialId, double>> delta;
     if (moves_interface) {
