@@ -19,12 +19,6 @@ namespace {
 using namespace strata::test;
 const double inf = INFINITY;
 
-LatticeOptions quiet() {
-    LatticeOptions o;
-    o.progress = false;
-    return o;
-}
-
 TEST(CutTet, EveryClassPatternGivesPositivePiecesFillingTheTet) {
     // All 81 class patterns, all 24 vertex-id orders, random crossing
     // positions (planar or not): pieces must be positive and sum to the tet.
@@ -71,7 +65,7 @@ TEST(LatticeMesher, FullBoxIsFiveTetsPerCell) {
     SampledScene s;
     s.grid = cube_grid(1.0, 6);
     s.volumes.push_back(sample(s.grid, "all", [](const Vec3&) { return -1.0; }, {{-inf, 0, mat(0)}}));
-    TetModel m = mesh_lattice(s, table({"stone"}), quiet());
+    TetModel m = mesh_lattice(s, table({"stone"}), quiet_lattice());
     EXPECT_EQ(m.num_tets(), 5 * 6 * 6 * 6);
     EXPECT_EQ(m.num_vertices(), 7 * 7 * 7);
     EXPECT_NEAR(material_volumes(m)[0], 8.0, 1e-12);
@@ -81,7 +75,7 @@ TEST(LatticeMesher, FullBoxIsFiveTetsPerCell) {
 }
 
 TEST(LatticeMesher, NestedLayersConformAndMatchAnalyticVolumes) {
-    TetModel m = mesh_lattice(nested_layers(40), table({"crust", "mantle", "core"}), quiet());
+    TetModel m = mesh_lattice(nested_layers(40), table({"crust", "mantle", "core"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     ModelCheck c = check_model(m);
     EXPECT_TRUE(c.conforming()) << c.summary();
@@ -98,7 +92,7 @@ TEST(LatticeMesher, VolumesWithinHalfPercentAndConvergeQuadratically) {
     const int res[3] = {16, 32, 64};
     double err[3][3];
     for (int r = 0; r < 3; ++r) {
-        auto v = material_volumes(mesh_lattice(nested_layers(res[r]), table({"a", "b", "c"}), quiet()));
+        auto v = material_volumes(mesh_lattice(nested_layers(res[r]), table({"a", "b", "c"}), quiet_lattice()));
         for (int i = 0; i < 3; ++i) err[r][i] = std::abs(v[i] - want[i]) / want[i];
     }
     for (int i = 0; i < 3; ++i) {
@@ -113,7 +107,7 @@ TEST(LatticeMesher, VolumesWithinHalfPercentAndConvergeQuadratically) {
 }
 
 TEST(LatticeMesher, PrecedenceOfNestedSpheresMatchesLayers) {
-    TetModel m = mesh_lattice(nested_precedence(40), table({"crust", "mantle", "core"}), quiet());
+    TetModel m = mesh_lattice(nested_precedence(40), table({"crust", "mantle", "core"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     EXPECT_TRUE(check_model(m).conforming());
     auto v = material_volumes(m);
@@ -133,7 +127,7 @@ TEST(LatticeMesher, PrecedenceLensOfTwoSpheres) {
         s.grid = cube_grid(1.2, 48);
         s.volumes.push_back(sample(s.grid, "left", sphere({-0.3, 0, 0}, 0.7), {{-inf, 0.0, mat(0)}}));
         s.volumes.push_back(sample(s.grid, "right", sphere({0.35, 0.05, 0}, 0.6), {{-inf, 0.0, mat(1)}}));
-        LatticeOptions o = quiet();
+        LatticeOptions o = quiet_lattice();
         o.skip_claimed = skip;
         TetModel m = mesh_lattice(s, table({"left", "right"}), o);
         EXPECT_EQ(conformity_problems(m), "") << "skip_claimed " << skip;
@@ -150,7 +144,7 @@ TEST(LatticeMesher, SkippingClaimedRegionsSavesTets) {
     s.grid = cube_grid(1.2, 32);
     s.volumes.push_back(sample(s.grid, "big", sphere({0, 0, 0}, 1.0), {{-inf, 0.0, mat(0)}}));
     s.volumes.push_back(sample(s.grid, "inner", sphere({0.2, 0, 0}, 0.5), {{-inf, 0.0, mat(1)}}));  // hidden
-    LatticeOptions o = quiet();
+    LatticeOptions o = quiet_lattice();
     TetModel a = mesh_lattice(s, table({"a", "b"}), o);
     o.skip_claimed = false;
     TetModel b = mesh_lattice(s, table({"a", "b"}), o);
@@ -171,7 +165,7 @@ TEST_P(ThinLayer, IsPresentAndClosed) {
     const double h = s.grid.h, t = 0.3 * h, r = 0.8;
     s.volumes.push_back(sample(s.grid, "ball", sphere({0.013, -0.007, 0.003}, r),
                                {{-inf, -t, mat(1)}, {-t, 0.0, mat(0)}}));
-    LatticeOptions o = quiet();
+    LatticeOptions o = quiet_lattice();
     o.snap = GetParam();
     TetModel m = mesh_lattice(s, table({"skin", "flesh"}), o);
     EXPECT_EQ(conformity_problems(m), "");
@@ -201,7 +195,7 @@ TEST(LatticeMesher, ExteriorLayersAndNothingRanges) {
     Substance none;
     s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.9),
                                {{-inf, -0.3, mat(0)}, {-0.3, -0.1, none}, {-0.1, 0.0, mat(0)}, {0.0, 0.2, mat(1)}}));
-    TetModel m = mesh_lattice(s, table({"a", "b"}), quiet());
+    TetModel m = mesh_lattice(s, table({"a", "b"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     auto v = material_volumes(m);
     EXPECT_NEAR(v[0] / (ball_volume(0.6) + ball_volume(0.9) - ball_volume(0.8)), 1.0, 0.01);
@@ -218,7 +212,7 @@ TEST(LatticeMesher, ProceduralBoundariesFollowTheFunction) {
     proc.procedural = [](const Vec3& p) { return p.x > 0.137 ? 1 : 0; };
     proc.procedural_name = "halves";
     s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, 0.0, proc}}));
-    TetModel m = mesh_lattice(s, table({"left", "right"}), quiet());
+    TetModel m = mesh_lattice(s, table({"left", "right"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     auto v = material_volumes(m);
     double total = v[0] + v[1];
@@ -243,7 +237,7 @@ TEST(LatticeMesher, ProceduralThreeMaterialsConform) {
     };
     Substance sol = mat(3);
     s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, -0.2, proc}, {-0.2, 0.0, sol}}));
-    TetModel m = mesh_lattice(s, table({"a", "b", "c", "shell"}), quiet());
+    TetModel m = mesh_lattice(s, table({"a", "b", "c", "shell"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
     auto v = material_volumes(m);
@@ -258,7 +252,7 @@ TEST(LatticeMesher, SameOutputForAnyThreadCount) {
         Substance proc;
         proc.procedural = [](const Vec3& p) { return p.z > 0.05 * std::sin(9 * p.x) ? 1 : 2; };
         s.volumes[0].ranges[0].substance = proc;
-        return mesh_lattice(s, table({"a", "b", "c"}), quiet());
+        return mesh_lattice(s, table({"a", "b", "c"}), quiet_lattice());
     };
     TetModel a = run(1), b = run(2);
     ASSERT_EQ(a.num_tets(), b.num_tets());
@@ -272,11 +266,11 @@ TEST(LatticeMesher, SameOutputForAnyThreadCount) {
 TEST(LatticeMesher, EmptySceneAndMismatchedSamples) {
     SampledScene s;
     s.grid = cube_grid(1.0, 4);
-    EXPECT_EQ(mesh_lattice(s, table({"a"}), quiet()).num_tets(), 0);
+    EXPECT_EQ(mesh_lattice(s, table({"a"}), quiet_lattice()).num_tets(), 0);
     s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.5), {{-inf, 0.0, mat(0)}}));
     s.volumes[0].values.pop_back();
     try {
-        mesh_lattice(s, table({"a"}), quiet());
+        mesh_lattice(s, table({"a"}), quiet_lattice());
         FAIL() << "expected an error";
     } catch (const RuntimeError& e) {
         EXPECT_EQ(e.kind(), ErrorKind::BadInput);
@@ -293,7 +287,7 @@ TEST(LatticeMesher, InfiniteFarFieldSamplesStillGiveAProperMesh) {
     for (float& v : s.volumes[0].values)
         if (v > 0.04f) v = INFINITY;
         else if (v < -0.2f) v = -INFINITY;
-    TetModel m = mesh_lattice(s, table({"in", "coat"}), quiet());
+    TetModel m = mesh_lattice(s, table({"in", "coat"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
     for (const Vec3& p : m.positions) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));

@@ -20,12 +20,6 @@ namespace {
 
 using namespace strata::test;
 
-LatticeOptions quiet_lattice() {
-    LatticeOptions o;
-    o.progress = false;
-    return o;
-}
-
 ImproveOptions quiet(std::size_t target = 0) {
     ImproveOptions o;
     o.progress = false;

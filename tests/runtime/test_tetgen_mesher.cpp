@@ -19,12 +19,6 @@ namespace {
 
 using namespace strata::test;
 
-LatticeOptions quiet_lattice() {
-    LatticeOptions o;
-    o.progress = false;
-    return o;
-}
-
 TetgenOptions quiet() {
     TetgenOptions o;
     o.progress = false;

@@ -9,10 +9,18 @@
 #include <string>
 #include <vector>
 
+#include "runtime/lattice_mesher.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_model.h"
 
 namespace strata::test {
+
+// Lattice options for tests: no progress bar on the test's stderr.
+inline LatticeOptions quiet_lattice() {
+    LatticeOptions o;
+    o.progress = false;
+    return o;
+}
 
 inline Substance mat(MaterialId m) {
     Substance s;
