@@ -1,6 +1,7 @@
-// Mesh quality and size: lattice vs lattice + improve_mesh vs TetGen.
+// Mesh quality and size: lattice vs lattice + improve_mesh vs TetGen vs
+// CGAL Mesh_3, all in the same run.
 //
-//   bench_quality [cells] [armadillo_cells]
+//   bench_quality [cells] [armadillo_cells]     (0 skips that model)
 //
 // Models: three nested spheres r = 1, 0.8, 0.5 (one volume, interior layers)
 // sampled with `cells` cells along the box [-1.1, 1.1] (default 40), and,
@@ -11,7 +12,29 @@
 // analytic volumes; armadillo: vs the lattice model) and the distance from
 // the interfaces to the true level sets (max over sampled interface points
 // of |distance - level|; spheres: analytic, armadillo: exact mesh
-// distance), in units of the lattice spacing h.
+// distance), in units of the lattice spacing h; throughput (tets per wall
+// second) and its ratio to CGAL's.
+//
+// CGAL Mesh_3 (bench/cgal_labeled_mesh.h): a labelled function domain
+// (spheres: the analytic radius; armadillo: trilinear interpolation of the
+// same samples the lattice mesher cuts, labelled by the same layer ranges),
+// every interface seeded, refinement, then perturb + exude, Parallel_tag
+// (TBB, every core). Its size (facet_size = cell_size = s, facet_distance =
+// s/20, facet angle 25, radius-edge 3) is searched so that its tet count
+// matches the lattice+improve row's (up to BENCH_CGAL_RUNS runs, default 3,
+// stopping within 5 %; BENCH_CGAL_SIZE=s runs once at s). Its tets are
+// converted to a TetModel and measured by the same functions as ours. The
+// armadillo's CGAL seconds include the sampling of the distance field (its
+// input), as the lattice rows' do.
+//
+// Environment: BENCH_QUALITY_NO_IMPROVE / _NO_SIMPLIFY / _NO_TETGEN / _NO_CGAL
+// skip rows; BENCH_QUALITY_WORST=n prints the n worst tets of each row.
+#define CGAL_LINKED_WITH_TBB 1
+#define CGAL_CONCURRENT_MESH_3 1
+#include "bench/cgal_labeled_mesh.h"
+
+#include <tbb/info.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -31,6 +54,11 @@
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 #include "runtime/tetgen_mesher.h"
+
+// CGAL's concurrent containers allocate through tbb::scalable_allocator;
+// bench targets do not link libtbbmalloc, so route it to malloc.
+extern "C" void* scalable_malloc(std::size_t n) { return std::malloc(n); }
+extern "C" void scalable_free(void* p) { std::free(p); }
 
 namespace {
 
@@ -65,6 +93,8 @@ struct Row {
     bool conforming = false;
     double volume_error = NAN;  // worst relative material volume error
     double hausdorff_h = NAN;   // interface Hausdorff distance / h
+    double vs_cgal = NAN;       // (tets/s) / (CGAL's tets/s at the matched size)
+    double tets_per_second() const { return seconds > 0 ? tets / seconds : NAN; }
 };
 
 // The true interfaces of the nested spheres: the interface between
@@ -183,25 +213,84 @@ std::string in_h(double x) {
     return b;
 }
 
-void print(const Row& r) {
-    std::printf("| %-10s | %-26s | %8zu | %7.2f | %6.2f | %6.1f | %6zu | %5.3f | %s | %s | %s |\n", r.model.c_str(),
-                r.mesher.c_str(), r.tets, r.seconds, r.q.min_dihedral_deg, r.q.max_dihedral_deg, r.under10,
-                r.q.mean_radius_ratio, r.conforming ? "yes" : "NO ",
-                std::isfinite(r.volume_error) ? percent(r.volume_error).c_str() : "  -    ",
-                std::isfinite(r.hausdorff_h) ? in_h(r.hausdorff_h).c_str() : "  -    ");
-    std::fflush(stdout);
+void print(std::FILE* out, const Row& r) {
+    char ratio[32] = "   -  ";
+    if (std::isfinite(r.vs_cgal)) std::snprintf(ratio, sizeof ratio, "%6.2f", r.vs_cgal);
+    std::fprintf(out, "| %-10s | %-26s | %8zu | %7.2f | %7.2f | %7.1f | %7zu | %7.3f | %-4s | %7s | %9s | %8.0f | %7s |\n",
+                 r.model.c_str(), r.mesher.c_str(), r.tets, r.seconds, r.q.min_dihedral_deg, r.q.max_dihedral_deg,
+                 r.under10, r.q.mean_radius_ratio, r.conforming ? "yes" : "NO",
+                 std::isfinite(r.volume_error) ? percent(r.volume_error).c_str() : "-",
+                 std::isfinite(r.hausdorff_h) ? in_h(r.hausdorff_h).c_str() : "-", r.tets_per_second(), ratio);
+    std::fflush(out);
 }
 
 void header() {
-    std::printf("| model      | mesher                     |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |\n");
-    std::printf("|------------|----------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|\n");
+    std::printf("| model      | mesher                     |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |   tets/s | vs CGAL |\n");
+    std::printf("|------------|----------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|----------|---------|\n");
+}
+
+// One CGAL run at size s: the model and its wall seconds.
+using CgalRun = std::function<TetModel(double s, double& seconds)>;
+
+// CGAL sizes searched towards `target` tets: the first guess from the
+// volume (CGAL made about V / (0.18 s^3) tets for size s on the spheres), then a secant step in log-log (clamped to
+// exponents -1.5..-4, surface refinement makes it shallower than -3).
+void run_cgal_rows(const std::string& name, std::size_t target, double volume, const CgalRun& run,
+                   const std::function<void(Row&, const TetModel&)>& extra, std::vector<Row>& rows) {
+    int max_runs = 3;
+    if (const char* e = std::getenv("BENCH_CGAL_RUNS")) max_runs = std::max(1, std::atoi(e));
+    double s = std::cbrt(volume / (0.18 * static_cast<double>(target)));
+    if (const char* e = std::getenv("BENCH_CGAL_SIZE")) s = std::atof(e), max_runs = 1;
+    std::vector<std::pair<double, double>> tried;  // (s, tets)
+    std::size_t best = rows.size();
+    for (int run_i = 0; run_i < max_runs; ++run_i) {
+        double secs = 0;
+        TetModel m;
+        try {
+            m = run(s, secs);
+        } catch (const std::exception& e) {
+            std::printf("| %-10s | CGAL s=%.4f failed: %s\n", name.c_str(), s, e.what());
+            return;
+        }
+        char label[64];
+        std::snprintf(label, sizeof label, "CGAL Mesh_3 s=%.4f", s);
+        Row r = measure(name, label, m, secs);
+        extra(r, m);
+        print(stderr, r);
+        rows.push_back(r);
+        const double n = static_cast<double>(m.tets.size());
+        if (best == rows.size() - 1 ||
+            std::abs(std::log(n / target)) < std::abs(std::log(static_cast<double>(rows[best].tets) / target)))
+            best = rows.size() - 1;
+        tried.push_back({s, n});
+        if (std::abs(n / target - 1) < 0.05) break;
+        double k = -3;
+        if (tried.size() >= 2) {
+            auto [s1, n1] = tried[tried.size() - 2];
+            k = std::log(n / n1) / std::log(s / s1);
+            if (!std::isfinite(k)) k = -3;
+            k = std::clamp(k, -4.0, -1.5);
+        }
+        s *= std::pow(static_cast<double>(target) / n, 1 / k);
+    }
+    if (best >= rows.size()) return;
+    const double ref = rows[best].tets_per_second();
+    rows[best].mesher += " *";
+    for (Row& r : rows)
+        if (r.model == name) r.vs_cgal = r.tets_per_second() / ref;
 }
 
 void run_model(const std::string& name, const TetModel& lattice, double lattice_seconds, double h,
-               const std::function<void(Row&, const TetModel&)>& extra) {
+               const std::function<void(Row&, const TetModel&)>& extra, const CgalRun& cgal) {
+    std::vector<Row> rows;
+    auto add = [&rows](const Row& r) {
+        print(stderr, r);
+        rows.push_back(r);
+    };
     Row base = measure(name, "lattice", lattice, lattice_seconds);
     extra(base, lattice);
-    print(base);
+    add(base);
+    std::size_t improved_tets = lattice.tets.size();
 
     if (!std::getenv("BENCH_QUALITY_NO_IMPROVE")) {
         TetModel m = lattice;
@@ -213,7 +302,8 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         ImproveStats st = improve_mesh(m, o);
         Row r = measure(name, "lattice+improve", m, lattice_seconds + seconds_since(t0));
         extra(r, m);
-        print(r);
+        add(r);
+        improved_tets = m.tets.size();
         std::fprintf(stderr, "  improve: %zu -> %zu tets, flips 23/32/22/44 %zu/%zu/%zu/%zu, collapses %zu, smooths %zu, passes %d, %.2fs\n",
                      st.tets_before, st.tets_after, st.flips_23, st.flips_32, st.flips_22, st.flips_44, st.collapses,
                      st.smooths, st.passes, st.seconds);
@@ -228,7 +318,7 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         ImproveStats st = improve_mesh(m, o);
         Row r = measure(name, "lattice+improve 50%", m, lattice_seconds + seconds_since(t0));
         extra(r, m);
-        print(r);
+        add(r);
         std::fprintf(stderr, "  simplify: %zu -> %zu tets (target %zu, %s), flips 23/32/22/44 %zu/%zu/%zu/%zu, collapses %zu, smooths %zu, passes %d, tol %.3f h, %.2fs\n",
                      st.tets_before, st.tets_after, o.target_tets, st.target_met ? "met" : "NOT met", st.flips_23,
                      st.flips_32, st.flips_22, st.flips_44, st.collapses, st.smooths, st.passes,
@@ -252,7 +342,7 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
                 TetModel m = mesh_tetgen(lattice, o, &ts);
                 Row r = measure(name, v.label, m, lattice_seconds + seconds_since(t0));
                 extra(r, m);
-                print(r);
+                add(r);
                 std::fprintf(stderr, "  tetgen: %zu surface triangles, %zu regions, surfaces %s (min angle %.1f -> %.1f deg), %zu tets from TetGen, %.2fs\n",
                              ts.input_triangles, ts.regions, ts.remeshed ? "cleaned" : "as is",
                              ts.surface_min_angle_before_deg, ts.surface_min_angle_deg, ts.tetgen_tets, ts.seconds);
@@ -261,6 +351,55 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
             }
         }
     }
+    if (!std::getenv("BENCH_QUALITY_NO_CGAL")) {
+        double volume = 0;
+        for (int32_t t = 0; t < lattice.num_tets(); ++t) volume += lattice.tet_volume(t);
+        run_cgal_rows(name, improved_tets, volume, cgal, extra, rows);
+    }
+    for (const Row& r : rows) print(stdout, r);
+}
+
+// CGAL Mesh_3 on `label` over the sampling grid's box, seeded from the
+// grid's edges; `input_seconds` (producing CGAL's input) is added to its time.
+CgalRun cgal_runner(std::function<int(const Vec3&)> label, const Grid& grid, const MaterialTable& materials,
+                    double input_seconds) {
+    return [=](double s, double& seconds) {
+        bench::CgalMeshOptions o;
+        o.size = s;
+        bench::CgalMeshStats st;
+        auto t0 = std::chrono::steady_clock::now();
+        TetModel m = bench::cgal_mesh_labeled(label, grid.bounds(), grid, materials, o, &st);
+        seconds = input_seconds + st.seed_seconds + st.refine_seconds;
+        std::fprintf(stderr,
+                     "  CGAL s=%.4f: %zu seeds on %zu patches (%.2fs), refine+perturb+exude %.2fs (%d threads), "
+                     "%zu tets, %zu facets in complex (%zu with one label both sides) vs %zu interface triangles in the model, "
+                     "%zu cells dropped, "
+                     "conversion %.2fs\n",
+                     s, st.seeds, st.patches_seeded, st.seed_seconds, st.refine_seconds,
+                     tbb::info::default_concurrency(), m.tets.size(), st.complex_facets, st.complex_facets_same_label, st.model_interface_triangles,
+                     st.cells_outside_table, seconds_since(t0) - st.seed_seconds - st.refine_seconds);
+        return m;
+    };
+}
+
+// Trilinear interpolation of a volume's samples, labelled material + 1 by
+// its layer ranges (value in (lo, hi]), 0 outside them or off the grid.
+std::function<int(const Vec3&)> sampled_label(const Grid& g, const SampledVolume& v) {
+    return [&g, &v](const Vec3& p) {
+        const Vec3 q = (p - g.origin) / g.h;
+        if (!(q.x >= 0 && q.y >= 0 && q.z >= 0 && q.x <= g.nx - 1 && q.y <= g.ny - 1 && q.z <= g.nz - 1)) return 0;
+        const int i = std::min(static_cast<int>(q.x), g.nx - 2), j = std::min(static_cast<int>(q.y), g.ny - 2),
+                  k = std::min(static_cast<int>(q.z), g.nz - 2);
+        const double fx = q.x - i, fy = q.y - j, fz = q.z - k;
+        auto at = [&](int di, int dj, int dk) { return static_cast<double>(v.values[g.index(i + di, j + dj, k + dk)]); };
+        auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+        const double value =
+            lerp(lerp(lerp(at(0, 0, 0), at(1, 0, 0), fx), lerp(at(0, 1, 0), at(1, 1, 0), fx), fy),
+                 lerp(lerp(at(0, 0, 1), at(1, 0, 1), fx), lerp(at(0, 1, 1), at(1, 1, 1), fx), fy), fz);
+        for (const LayerRange& r : v.ranges)
+            if (value > r.lo && value <= r.hi) return r.substance.material == kNoMaterial ? 0 : r.substance.material + 1;
+        return 0;
+    };
 }
 
 }  // namespace
@@ -268,10 +407,14 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
 int main(int argc, char** argv) {
     const int cells = argc > 1 ? std::atoi(argv[1]) : 40;
     const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 48;
+    std::printf("(%d threads: TetGen and improve_mesh sequential, lattice and CGAL Mesh_3 parallel; * = CGAL run "
+                "nearest the lattice+improve tet count, the vs-CGAL reference)\n",
+                tbb::info::default_concurrency());
     header();
+    std::fflush(stdout);
 
     // --- three nested spheres ------------------------------------------------
-    {
+    if (cells > 0) {
         Scene scene;
         scene.materials = table({"crust", "mantle", "core"});
         LayeredVolume v;
@@ -296,7 +439,10 @@ int main(int argc, char** argv) {
             r.volume_error = 0;
             for (int i = 0; i < 3; ++i) r.volume_error = std::max(r.volume_error, std::abs(vol[i] - want[i]) / want[i]);
             r.hausdorff_h = sphere_hausdorff(m) / h;
-        });
+        }, cgal_runner([](const Vec3& p) {
+            const double r = length(p);  // crust 1, mantle 2, core 3, 0 outside
+            return r < 0.5 ? 3 : (r < 0.8 ? 2 : (r < 1.0 ? 1 : 0));
+        }, ss.grid, scene.materials, 0.0));
     }
 
     // --- layered armadillo -----------------------------------------------------
@@ -320,6 +466,7 @@ int main(int argc, char** argv) {
         so.resolution = arm_cells;
         auto t0 = std::chrono::steady_clock::now();
         SampledScene ss = sample_scene(scene, so);
+        const double sample_seconds = seconds_since(t0);
         LatticeOptions lo;
         lo.progress = false;
         TetModel lattice = mesh_lattice(ss, scene.materials, lo);
@@ -346,7 +493,7 @@ int main(int argc, char** argv) {
                 }
             }
             r.hausdorff_h = worst / h;
-        });
+        }, cgal_runner(sampled_label(ss.grid, ss.volumes[0]), ss.grid, scene.materials, sample_seconds));
     } else {
         std::printf("(armadillo skipped: %s not found)\n", arm.c_str());
     }
