@@ -6,8 +6,9 @@
 // cell), wall and CPU seconds, peak memory (each run in a forked child, so
 // its VmHWM is its own), predicate calls.
 //
-//   bench_graded_lattice [n=257] [r=100] [levels=3,5,8]
+//   bench_graded_lattice [n=257] [r=100] [levels=3,5,8] [threads=all]
 #include <sys/wait.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -99,6 +101,9 @@ int main(int argc, char** argv) {
         std::string item;
         while (std::getline(ss, item, ',')) levels.push_back(std::atoi(item.c_str()));
     }
+    std::unique_ptr<tbb::global_control> threads;
+    if (argc > 4)
+        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::atoi(argv[4]));
     const double c = 0.5 * (n - 1) + 0.3;  // off the lattice, so no vertex is exactly on the sphere
     const double cells = std::pow(n - 1.0, 3);
     std::printf("lattice %d^3 vertices (%.0f cells), sphere r = %g cells; uniform: 5/cell = %.0f, 6/cell = %.0f tets\n", n,
