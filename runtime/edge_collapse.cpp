@@ -60,7 +60,7 @@ bool intersection_within(const std::vector<T>& x, const std::vector<T>& y, const
 
 double MeshWork::collapse_value(int32_t v, int32_t w, double need) const {
     double after = INFINITY;
-    for (int32_t t : vt[v]) {
+    for (int32_t t : star(v)) {
         if (tet_has(tets[t], w)) continue;
         Tet n = tets[t];
         *std::find(n.begin(), n.end(), v) = w;
@@ -94,7 +94,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     std::vector<MaterialId> moved_mat;
     std::vector<int32_t> moved_from;
     std::vector<std::pair<MaterialId, double>> delta;
-    for (int32_t t : vt[v]) {
+    for (int32_t t : star(v)) {
         before = std::min(before, quality[t]);
         if (tet_has(tets[t], w)) {
             if (!vlabels.empty()) delta.push_back({mat[t], -volume(tets[t])});
@@ -113,12 +113,12 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         moved_from.push_back(t);
     }
     // not below the minimum before (or, simplifying, below the floor)
-    if (moved.empty() || after < std::min(before, collapse_floor)) return false;
+    if (moved.empty() || after < std::min(before, collapse_floor) || !(after > before + collapse_gain)) return false;
 
     // --- topology: the link condition in every region around v ------------
     star_faces(w, sw);
     std::vector<MaterialId> regions;
-    for (int32_t t : vt[v]) regions.push_back(mat[t]);
+    for (int32_t t : star(v)) regions.push_back(mat[t]);
     std::sort(regions.begin(), regions.end());
     regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
     auto on_region_boundary = [&](const StarFace& s, MaterialId m) {
@@ -127,7 +127,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     };
     auto link_of = [&](int32_t x, const std::vector<StarFace>& faces, MaterialId m, Link& L) {
         L = Link();
-        for (int32_t t : vt[x]) {
+        for (int32_t t : star(x)) {
             if (mat[t] != m) continue;
             int32_t o[3], n = 0;
             for (int32_t y : tets[t])
@@ -159,7 +159,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         // lk(vw): from the region's tets holding both, and its boundary faces holding both
         std::vector<int32_t> ev;
         std::vector<uint64_t> ee;
-        for (int32_t t : vt[v]) {
+        for (int32_t t : star(v)) {
             if (mat[t] != m || !tet_has(tets[t], w)) continue;
             int32_t o[2], n = 0;
             for (int32_t y : tets[t])
@@ -211,8 +211,8 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     ++clock;
     touch_star(v);
     touch_star(w);
-    const std::vector<int32_t> star = vt[v];
-    for (int32_t t : star) kill_tet(t);
+    const std::vector<int32_t> old_star = star(v);
+    for (int32_t t : old_star) kill_tet(t);
     for (std::size_t i = 0; i < moved.size(); ++i) {
         const TetParams p = has_params ? params[moved_from[i]] : TetParams{};
         add_tet(moved[i], moved_mat[i], &p);

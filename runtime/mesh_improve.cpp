@@ -10,6 +10,7 @@
 
 #include "runtime/mesh_work.h"
 #include "runtime/progress.h"
+#include "runtime/sliver_repair.h"
 
 namespace strata {
 
@@ -42,7 +43,7 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
         for (int32_t v : k) {
             double before = INFINITY;
             std::vector<int32_t> nb;
-            for (int32_t s : w.vt[v]) {
+            for (int32_t s : w.star(v)) {
                 before = std::min(before, w.quality[s]);
                 for (int32_t x : w.tets[s])
                     if (x != v) nb.push_back(x);
@@ -74,6 +75,7 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
 }  // namespace
 
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
+    if (options.repair_below_dihedral_deg > 0) return improve::repair_mesh(model, options);
     const auto start = std::chrono::steady_clock::now();
     ImproveStats st;
     st.tets_before = model.tets.size();

@@ -69,6 +69,36 @@ struct ImproveOptions {
     // Quality score blend (paper: 0.7).
     double alpha = 0.7;
     bool progress = true;
+
+    // --- repair mode (runtime/sliver_repair.h) ------------------------------
+    // > 0: repair instead of improve. Only "bad" tets -- a dihedral angle
+    // below this (degrees) or above repair_above_dihedral_deg -- and their
+    // neighbourhoods are worked on: flips (2-3, 3-2, 4-4, edge removal, 2-2
+    // and 4-4 across interfaces), vertex smoothing (Laplacian, then
+    // optimisation-based; sliding on interfaces) and collapses of a bad
+    // tet's short edges. Each action must raise the minimum dihedral score
+    // (runtime/dihedral_score.h) of the tets it touches and pass the
+    // interface and volume checks above (interface_tolerance,
+    // volume_tolerance, max_normal_change_deg: not relaxed); the loop runs,
+    // worst tet first, until no bad tet can be improved. No
+    // simplification: target_tets, the relaxation and the Quality score
+    // are not used. Cost: a linear setup with a small constant, plus work
+    // proportional to the bad tets. 0 = the improve_mesh loop above.
+    double repair_below_dihedral_deg = 0;
+    double repair_above_dihedral_deg = 162;
+    // Repair collapses only edges of a bad tet shorter than this * h.
+    double repair_collapse_length = 0.5;
+    // Repair stops after this many successful actions per initially bad
+    // tet (a safety net against cycling; 0 = no limit).
+    int repair_max_actions_per_tet = 50;
+    // Repair mode, smoothing a vertex on an interface: after the move
+    // along the interface, remove the displacement's component along the
+    // gradient of the material volume on one side, so the volumes on both
+    // sides stay as they were (exactly: a tet's volume is affine in each
+    // vertex). Sliding alone cuts volume off convex sides (the new
+    // triangles are chords of the original interface). Not used by the
+    // improve loop, whose results it would change.
+    bool repair_preserve_volume = true;
 };
 
 struct ImproveStats {
@@ -83,9 +113,19 @@ struct ImproveStats {
     double min_quality_before = 0, min_quality_after = 0;
     bool target_met = true;  // false if target_tets was not reached within max_passes
     double seconds = 0;
+    // Repair mode: tets outside [below, above] before and after, the
+    // extreme dihedral angles (degrees) over the whole model, how many bad
+    // tets were tried, the setup (scoring, indices) and write-back times.
+    std::size_t bad_before = 0, bad_after = 0;
+    double min_dihedral_before = 0, min_dihedral_after = 0;
+    double max_dihedral_before = 0, max_dihedral_after = 0;
+    std::size_t repair_tries = 0;
+    double setup_seconds = 0, write_seconds = 0;
 };
 
-// Improves `model` in place; its neighbours and boundary are rebuilt.
+// Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
+// place; its neighbours and boundary are rebuilt. A repair that changes
+// nothing leaves the model untouched (same arrays, byte for byte).
 // Throws RuntimeError(BadInput) if the model has non-positive tets.
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options = {});
 

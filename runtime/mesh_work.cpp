@@ -1,104 +1,128 @@
 // MeshWork: the editable mesh behind improve_mesh (see mesh_work.h).
 #include "runtime/mesh_work.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <cmath>
 
 #include "runtime/errors.h"
 #include "runtime/point_triangle.h"
+#include "runtime/tet_index.h"
 #include "runtime/tet_quality.h"
 
 namespace strata::improve {
 
-// --- reference interfaces ----------------------------------------------------
+namespace {
 
-uint64_t InterfaceReference::cell_key(int64_t i, int64_t j, int64_t k) const {
-    const int64_t off = int64_t(1) << 20;
-    return (static_cast<uint64_t>(i + off) << 42) | (static_cast<uint64_t>(j + off) << 21) | static_cast<uint64_t>(k + off);
-}
+constexpr int32_t kBlock = 16384;  // tets per block of the parallel passes (fixed: results do not depend on threads)
 
-void InterfaceReference::build(const std::vector<Vec3>& pos, const std::vector<IFace>& faces, double h, double reach) {
-    h_ = h;
-    reach_ = reach;
-    Box b;
-    for (const Vec3& p : pos) b.extend(p);
-    origin_ = b.empty() ? Vec3{} : b.lo;
-    tris_.clear();
-    labels_.clear();
-    cells_.clear();
-    for (const IFace& f : faces) {
-        std::array<Vec3, 3> t{pos[f.v[0]], pos[f.v[1]], pos[f.v[2]]};
-        const int32_t id = static_cast<int32_t>(tris_.size());
-        tris_.push_back(t);
-        labels_.push_back(f.label);
-        Box tb;
-        for (const Vec3& p : t) tb.extend(p);
-        tb = tb.grown(reach);
-        const Vec3 lo = (tb.lo - origin_) / h, hi = (tb.hi - origin_) / h;
-        for (int64_t k = static_cast<int64_t>(std::floor(lo.z)); k <= static_cast<int64_t>(std::floor(hi.z)); ++k)
-            for (int64_t j = static_cast<int64_t>(std::floor(lo.y)); j <= static_cast<int64_t>(std::floor(hi.y)); ++j)
-                for (int64_t i = static_cast<int64_t>(std::floor(lo.x)); i <= static_cast<int64_t>(std::floor(hi.x)); ++i)
-                    cells_.push_back({cell_key(i, j, k), id});
-    }
-    std::sort(cells_.begin(), cells_.end());
-}
+int32_t num_blocks(int32_t n) { return (n + kBlock - 1) / kBlock; }
 
-bool InterfaceReference::project(const Vec3& p, Label label, Vec3& out) const {
-    const Vec3 c = (p - origin_) / h_;
-    const uint64_t key = cell_key(static_cast<int64_t>(std::floor(c.x)), static_cast<int64_t>(std::floor(c.y)),
-                                  static_cast<int64_t>(std::floor(c.z)));
-    auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(key, int32_t(-1)));
-    double best = INFINITY;
-    for (; it != cells_.end() && it->first == key; ++it) {
-        if (labels_[it->second] != label) continue;
-        const auto& t = tris_[it->second];
-        Vec3 q = closest_on_triangle(p, t[0], t[1], t[2]).point;
-        double d = length(q - p);
-        if (d < best) best = d, out = q;
-    }
-    return best <= reach_;
-}
-
-double InterfaceReference::distance(const Vec3& p, Label label) const {
-    Vec3 q;
-    if (!project(p, label, q)) return INFINITY;
-    return length(q - p);
-}
+}  // namespace
 
 // --- construction and output -------------------------------------------------
 
-MeshWork::MeshWork(const TetModel& m, const ImproveOptions& o) : opt(o) {
-    pos = m.positions;
-    tets = m.tets;
-    mat = m.tet_material;
-    has_params = !m.tet_params.empty();
-    if (has_params) params = m.tet_params;
+MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
+    repair = opt.repair_below_dihedral_deg > 0;
+    dihedral.below_deg = opt.repair_below_dihedral_deg;
+    dihedral.above_deg = opt.repair_above_dihedral_deg;
+    if (repair) smooth_gain = 1e-3;  // degrees
     const int32_t nt = m.num_tets();
+    num_input_tets = static_cast<std::size_t>(nt);
+    const int32_t nb = num_blocks(nt);
+
+    // positive tets only: the lowest failing id is reported, whatever the threads
+    const int32_t bad = tbb::parallel_reduce(
+        tbb::blocked_range<int32_t>(0, nt, 4096), nt,
+        [&](const tbb::blocked_range<int32_t>& r, int32_t first) {
+            for (int32_t t = r.begin(); t != r.end() && t < first; ++t)
+                if (!(m.tet_volume(t) > 0)) return t;
+            return first;
+        },
+        [](int32_t a, int32_t b) { return std::min(a, b); });
+    if (bad < nt)
+        throw RuntimeError(ErrorKind::BadInput, "mesh improvement needs positively oriented tets; tet " +
+                                                    std::to_string(bad) + " has volume " + std::to_string(m.tet_volume(bad)));
+
+    // vertex -> tets: the model's own index (usually there already, from
+    // rebuild_adjacency); face neighbours likewise
+    topo_ = &m.topology();
+    if (m.neighbors.size() == m.tets.size()) {
+        nb0_ = &m.neighbors;
+    } else {
+        TetModel copy;
+        copy.positions = m.positions;
+        copy.tets = m.tets;
+        copy.tet_material = m.tet_material;
+        copy.rebuild_adjacency();
+        own_nb_ = std::move(copy.neighbors);
+        nb0_ = &own_nb_;
+    }
+    has_params = !m.tet_params.empty();
+    if (take) {
+        pos = std::move(m.positions);
+        tets = std::move(m.tets);
+        mat = std::move(m.tet_material);
+        if (has_params) params = std::move(m.tet_params);
+    } else {
+        pos = m.positions;
+        tets = m.tets;
+        mat = m.tet_material;
+        if (has_params) params = m.tet_params;
+    }
     alive.assign(nt, 1);
-    vt.assign(pos.size(), {});
-    std::vector<double> vols(nt);
-    for (int32_t t = 0; t < nt; ++t) {
-        vols[t] = volume(tets[t]);
-        if (!(vols[t] > 0))
-            throw RuntimeError(ErrorKind::BadInput, "mesh improvement needs positively oriented tets; tet " +
-                                                        std::to_string(t) + " has volume " + std::to_string(vols[t]));
-        for (int32_t v : tets[t]) vt[v].push_back(t);
-    }
     live_tets = nt;
+    slot_.assign(pos.size(), -1);
+
+    // material volumes, the total, and h
+    const std::size_t nm = m.materials.size();
+    material_volume0.assign(nm, 0.0);
     double total = 0;
-    material_volume0.assign(m.materials.size(), 0.0);
-    for (int32_t t = 0; t < nt; ++t) {
-        total += vols[t];
-        if (mat[t] >= 0 && mat[t] < static_cast<int>(material_volume0.size())) material_volume0[mat[t]] += vols[t];
+    if (!repair) {
+        // improving: one serial sum in tet order (as ever)
+        std::vector<double> vols(nt);
+        for (int32_t t = 0; t < nt; ++t) {
+            vols[t] = volume(tets[t]);
+            total += vols[t];
+            if (mat[t] >= 0 && mat[t] < static_cast<int>(nm)) material_volume0[mat[t]] += vols[t];
+        }
+        if (opt.length_scale > 0) {
+            h = opt.length_scale;
+        } else if (nt > 0) {
+            std::nth_element(vols.begin(), vols.begin() + nt / 2, vols.end());
+            h = std::cbrt(6.0 * vols[nt / 2]);
+        }
+    } else {
+        // repairing: per-block sums added in block order; h from the median
+        // of a strided sample of at most 65536 tets (exact for a lattice,
+        // where most tets are the h^3/6 corner tets)
+        std::vector<double> sums(static_cast<std::size_t>(nb) * (nm + 1), 0.0);
+        tbb::parallel_for(int32_t(0), nb, [&](int32_t b) {
+            double* s = &sums[static_cast<std::size_t>(b) * (nm + 1)];
+            for (int32_t t = b * kBlock; t < std::min(nt, (b + 1) * kBlock); ++t) {
+                const double v = volume(tets[t]);
+                s[nm] += v;
+                if (mat[t] >= 0 && mat[t] < static_cast<int>(nm)) s[mat[t]] += v;
+            }
+        });
+        for (int32_t b = 0; b < nb; ++b) {
+            for (std::size_t k = 0; k < nm; ++k) material_volume0[k] += sums[b * (nm + 1) + k];
+            total += sums[b * (nm + 1) + nm];
+        }
+        if (opt.length_scale > 0) {
+            h = opt.length_scale;
+        } else if (nt > 0) {
+            const int32_t stride = std::max<int32_t>(1, nt / 65536);
+            std::vector<double> sample;
+            for (int32_t t = 0; t < nt; t += stride) sample.push_back(volume(tets[t]));
+            std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
+            h = std::cbrt(6.0 * sample[sample.size() / 2]);
+        }
     }
-    material_drift.assign(material_volume0.size(), 0.0);
-    if (opt.length_scale > 0) {
-        h = opt.length_scale;
-    } else if (nt > 0) {
-        std::vector<double> sorted = vols;
-        std::nth_element(sorted.begin(), sorted.begin() + nt / 2, sorted.end());
-        h = std::cbrt(6.0 * sorted[nt / 2]);
-    }
+    material_drift.assign(nm, 0.0);
     ideal_volume = nt > 0 ? total / static_cast<double>(opt.target_tets > 0 ? opt.target_tets : nt) : 1.0;
     // above rounding noise of the determinant at this scale; tiny tets are
     // legal (the quality criterion judges them), inverted ones are not
@@ -106,23 +130,107 @@ MeshWork::MeshWork(const TetModel& m, const ImproveOptions& o) : opt(o) {
     tol = std::min(opt.interface_tolerance, opt.max_interface_tolerance);
     volume_tol = std::min(opt.volume_tolerance, opt.max_volume_tolerance);
     cos_normal = std::cos(opt.max_normal_change_deg * M_PI / 180.0);
+
+    // scores (repairing: with the extreme dihedral angles, reduced per block)
     quality.resize(nt);
-    for (int32_t t = 0; t < nt; ++t) quality[t] = score(tets[t]);
+    if (repair) {
+        std::vector<std::pair<double, double>> ext(nb, {INFINITY, -INFINITY});
+        tbb::parallel_for(int32_t(0), nb, [&](int32_t b) {
+            for (int32_t t = b * kBlock; t < std::min(nt, (b + 1) * kBlock); ++t) {
+                const Tet& k = tets[t];
+                double lo, hi;
+                tet_dihedral_extremes(pos[k[0]], pos[k[1]], pos[k[2]], pos[k[3]], lo, hi);
+                quality[t] = dihedral.from_extremes(lo, hi);  // positive: checked above
+                ext[b].first = std::min(ext[b].first, lo);
+                ext[b].second = std::max(ext[b].second, hi);
+            }
+        });
+        input_min_dihedral = INFINITY, input_max_dihedral = -INFINITY;
+        for (const auto& e : ext) input_min_dihedral = std::min(input_min_dihedral, e.first),
+                                  input_max_dihedral = std::max(input_max_dihedral, e.second);
+    } else {
+        tbb::parallel_for(tbb::blocked_range<int32_t>(0, nt, 2048), [&](const tbb::blocked_range<int32_t>& r) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) quality[t] = score(tets[t]);
+        });
+    }
     vstamp.assign(pos.size(), 0);
     tried.assign(nt, 0);
-    interior_stamp.assign(pos.size(), 0);
-    interior_cache.assign(pos.size(), 0);
-    iface_stamp.assign(pos.size(), 0);
-    iface_cache.assign(pos.size(), {});
 
-    // The original interfaces, each triangle once (gathered at its smallest vertex).
-    std::vector<IFace> all, here;
-    for (int32_t v = 0; v < static_cast<int32_t>(pos.size()); ++v) {
-        interface_faces(v, here);
-        for (const IFace& f : here)
-            if (std::min({f.v[0], f.v[1], f.v[2]}) == v) all.push_back(f);
+    // The original interfaces: faces between materials and on the outer
+    // boundary, each once (from its lower-id tet), named tet * 4 + face and
+    // read back through interface_source; counted and listed in blocks, in order.
+    const auto& nbr = *nb0_;
+    auto is_iface = [&](int32_t t, int f) {
+        const int32_t x = nbr[t][f];
+        return x < 0 || (t < x && mat[x] != mat[t]);
+    };
+    std::vector<std::size_t> start(static_cast<std::size_t>(nb) + 1, 0);
+    tbb::parallel_for(int32_t(0), nb, [&](int32_t b) {
+        std::size_t n = 0;
+        for (int32_t t = b * kBlock; t < std::min(nt, (b + 1) * kBlock); ++t)
+            for (int f = 0; f < 4; ++f) n += is_iface(t, f);
+        start[b + 1] = n;
+    });
+    for (int32_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+    std::vector<int64_t> ids(start[nb]);
+    tbb::parallel_for(int32_t(0), nb, [&](int32_t b) {
+        std::size_t i = start[b];
+        for (int32_t t = b * kBlock; t < std::min(nt, (b + 1) * kBlock); ++t)
+            for (int f = 0; f < 4; ++f)
+                if (is_iface(t, f)) ids[i++] = static_cast<int64_t>(t) * 4 + f;
+    });
+    Box box = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, pos.size(), 8192), Box{},
+        [&](const tbb::blocked_range<std::size_t>& r, Box b) {
+            for (std::size_t v = r.begin(); v != r.end(); ++v) b.extend(pos[v]);
+            return b;
+        },
+        [](Box a, const Box& b) {
+            if (!b.empty()) a.extend(b.lo), a.extend(b.hi);
+            return a;
+        });
+    // repairing never relaxes the tolerance: the reference needs to reach no further
+    const double reach =
+        (repair ? opt.interface_tolerance : std::max(opt.max_interface_tolerance, opt.interface_tolerance)) * h * 1.01;
+    reference.build(
+        std::move(ids), [this](int64_t id, InterfaceReference::Triangle& out) { interface_source(id, out); },
+        box.empty() ? Vec3{} : box.lo, h, reach);
+}
+
+void MeshWork::interface_source(int64_t id, InterfaceReference::Triangle& out) const {
+    // an input tet's face, as the input had it (input tets never change; moved vertices are remembered)
+    const int32_t t = static_cast<int32_t>(id / 4);
+    const int f = static_cast<int>(id % 4);
+    const Tet& k = tets[t];
+    std::array<int32_t, 3> v{k[kTetFaces[f][0]], k[kTetFaces[f][1]], k[kTetFaces[f][2]]};
+    const int32_t x = (*nb0_)[t][f];
+    if (x < 0) {
+        out.label = make_label(mat[t], kNoMaterial);
+    } else {
+        out.label = make_label(mat[t], mat[x]);
+        if (mat[t] > mat[x]) std::swap(v[1], v[2]);  // outward from the lower material
     }
-    reference.build(pos, all, h, std::max(opt.max_interface_tolerance, opt.interface_tolerance) * h * 1.01);
+    for (int i = 0; i < 3; ++i) out.p[i] = original_position(v[i]);
+    out.rank = sorted3(v[0], v[1], v[2]);
+}
+
+int32_t MeshWork::make_cache(int32_t v) const {
+    const int32_t i = static_cast<int32_t>(pool_.size());
+    pool_.emplace_back();
+    auto& l = pool_.back().star;
+    const TetModel::Topology& topo = *topo_;
+    if (static_cast<std::size_t>(v) + 1 < topo.offset.size())
+        for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it)
+            if (alive[*it]) l.push_back(*it);
+    slot_[v] = i;
+    return i;
+}
+
+void MeshWork::give_back(TetModel& m) {
+    m.positions = std::move(pos);
+    m.tets = std::move(tets);
+    m.tet_material = std::move(mat);
+    if (has_params) m.tet_params = std::move(params);
 }
 
 void MeshWork::write(TetModel& out, const TetModel& original) const {
@@ -153,41 +261,182 @@ void MeshWork::write(TetModel& out, const TetModel& original) const {
     if (!colors) out.set_default_colors();
 }
 
+void MeshWork::write_in_place(TetModel& m) {
+    const int32_t n0 = static_cast<int32_t>(num_input_tets);
+    const int32_t total = static_cast<int32_t>(tets.size());
+    // final order (final id -> work id): surviving input tets in order, new
+    // ones in the holes, then at the end. order[i] >= i throughout, so the
+    // arrays can be compacted in place going up.
+    std::vector<int32_t> order;
+    order.reserve(static_cast<std::size_t>(live_tets));
+    int32_t next_new = n0;
+    auto take_new = [&]() -> int32_t {
+        while (next_new < total && !alive[next_new]) ++next_new;
+        return next_new < total ? next_new++ : -1;
+    };
+    for (int32_t t = 0; t < n0; ++t) {
+        if (alive[t]) {
+            order.push_back(t);
+        } else if (int32_t x = take_new(); x >= 0) {
+            order.push_back(x);
+        }
+    }
+    for (int32_t x = take_new(); x >= 0; x = take_new()) order.push_back(x);
+    const int32_t nf = static_cast<int32_t>(order.size());
+    std::vector<int32_t> slot(total, -1);  // work id -> final id
+    for (int32_t i = 0; i < nf; ++i) slot[order[i]] = i;
+
+    // Neighbours change only for new tets and input tets next to a removed
+    // one ("redo"). A redo tet's face either still has its input neighbour
+    // (alive, not redo: kept) or is matched among the redo tets' faces by
+    // its vertices; unmatched faces are on the outer boundary.
+    const auto& nb0 = *nb0_;
+    std::vector<char> redo(total, 0);
+    for (int32_t t = 0; t < n0; ++t)
+        if (!alive[t])
+            for (int32_t x : nb0[t])
+                if (x >= 0 && alive[x]) redo[x] = 1;
+    for (int32_t t = n0; t < total; ++t) redo[t] = alive[t];
+    struct FaceKey {
+        std::array<int32_t, 3> key;
+        int32_t tet;  // final id
+        int f;
+        bool operator<(const FaceKey& o) const { return key != o.key ? key < o.key : tet != o.tet ? tet < o.tet : f < o.f; }
+    };
+    std::vector<FaceKey> open;
+    std::vector<std::pair<int32_t, std::array<int32_t, 4>>> redo_nb;  // (final id, neighbours)
+    for (int32_t i = 0; i < nf; ++i) {
+        const int32_t t = order[i];
+        if (!redo[t]) continue;
+        std::array<int32_t, 4> n{kNoNeighbor, kNoNeighbor, kNoNeighbor, kNoNeighbor};
+        const Tet& k = tets[t];
+        for (int f = 0; f < 4; ++f) {
+            if (t < n0) {
+                const int32_t x = nb0[t][f];
+                if (x >= 0 && alive[x] && !redo[x]) {
+                    n[f] = slot[x];
+                    continue;
+                }
+            }
+            open.push_back({sorted3(k[kTetFaces[f][0]], k[kTetFaces[f][1]], k[kTetFaces[f][2]]), i, f});
+        }
+        redo_nb.push_back({i, n});
+    }
+    std::sort(open.begin(), open.end());
+    std::vector<int32_t> redo_index(0);
+    {
+        // final id -> index in redo_nb (redo_nb is in final order)
+        auto find = [&](int32_t i) {
+            return std::lower_bound(redo_nb.begin(), redo_nb.end(), i,
+                                    [](const auto& e, int32_t x) { return e.first < x; });
+        };
+        for (std::size_t a = 0; a + 1 < open.size();) {
+            if (open[a].key == open[a + 1].key) {
+                find(open[a].tet)->second[open[a].f] = open[a + 1].tet;
+                find(open[a + 1].tet)->second[open[a + 1].f] = open[a].tet;
+                std::size_t b = a + 2;
+                while (b < open.size() && open[b].key == open[a].key) ++b;
+                a = b;
+            } else {
+                ++a;
+            }
+        }
+    }
+
+    // vertices still used (collapses free some); vmap[v] <= v
+    std::vector<char> used(pos.size(), 0);
+    for (int32_t t : order)
+        for (int32_t v : tets[t]) used[v] = 1;
+    std::vector<int32_t> vmap(pos.size(), -1);
+    int32_t nv = 0;
+    for (std::size_t v = 0; v < pos.size(); ++v)
+        if (used[v]) vmap[v] = nv++;
+    const bool compact = nv != static_cast<int32_t>(pos.size());
+
+    // compact in place, going up
+    auto& nbr = m.neighbors;  // == nb0 unless the model had none
+    if (nb0_ != &m.neighbors) nbr = own_nb_;
+    nbr.resize(std::max<std::size_t>(nbr.size(), static_cast<std::size_t>(nf)));
+    std::size_t r = 0;
+    for (int32_t i = 0; i < nf; ++i) {
+        const int32_t t = order[i];
+        if (r < redo_nb.size() && redo_nb[r].first == i) {
+            nbr[i] = redo_nb[r++].second;
+        } else {
+            const std::array<int32_t, 4> old = nbr[t];
+            for (int f = 0; f < 4; ++f) nbr[i][f] = old[f] < 0 ? kNoNeighbor : slot[old[f]];
+        }
+        Tet k = tets[t];
+        if (compact)
+            for (int32_t& v : k) v = vmap[v];
+        tets[i] = k;
+        mat[i] = mat[t];
+        if (has_params) params[i] = params[t];
+    }
+    nbr.resize(nf);
+    tets.resize(nf);
+    mat.resize(nf);
+    if (has_params) params.resize(nf);
+    const bool colors = m.colors.size() == pos.size();
+    if (compact) {
+        for (std::size_t v = 0; v < pos.size(); ++v)
+            if (vmap[v] >= 0) {
+                pos[vmap[v]] = pos[v];
+                if (colors) m.colors[vmap[v]] = m.colors[v];
+            }
+        pos.resize(nv);
+        if (colors) m.colors.resize(nv);
+    }
+    give_back(m);
+    m.invalidate_index();
+    m.rebuild_boundary();
+    if (!colors) m.set_default_colors();
+}
+
 // --- editing -------------------------------------------------------------------
 
 double MeshWork::score(const Tet& t) const {
+    if (repair) return dihedral.score(pos[t[0]], pos[t[1]], pos[t[2]], pos[t[3]]);
     return tet_quality(pos[t[0]], pos[t[1]], pos[t[2]], pos[t[3]], ideal_volume, opt.alpha);
 }
 
 int32_t MeshWork::add_tet(const Tet& t, MaterialId m, const TetParams* p) {
     const int32_t id = static_cast<int32_t>(tets.size());
+    // the stars of t's vertices are made before t joins them
+    for (int32_t v : t) cache(v);
     tets.push_back(t);
     mat.push_back(m);
     alive.push_back(1);
     quality.push_back(score(t));
     tried.push_back(0);
     if (has_params) params.push_back(p ? *p : TetParams{});
-    for (int32_t v : t) vt[v].push_back(id);
+    for (int32_t v : t) cache(v).star.push_back(id);
+    if (log_touched) changed.push_back(id);
     ++live_tets;
     return id;
 }
 
 void MeshWork::kill_tet(int32_t t) {
+    for (int32_t v : tets[t]) cache(v);  // made while t is still alive, then t leaves
     alive[t] = 0;
     for (int32_t v : tets[t]) {
-        auto& l = vt[v];
+        auto& l = cache(v).star;
         l.erase(std::find(l.begin(), l.end(), t));
     }
     --live_tets;
 }
 
 void MeshWork::touch_tet(const Tet& t) {
-    for (int32_t v : t) vstamp[v] = clock;
+    for (int32_t v : t) {
+        if (log_touched && vstamp[v] != clock) touched.push_back(v);
+        vstamp[v] = clock;
+    }
 }
 
 void MeshWork::touch_star(int32_t v) {
+    if (log_touched && vstamp[v] != clock) touched.push_back(v);
     vstamp[v] = clock;
-    for (int32_t t : vt[v]) touch_tet(tets[t]);
+    for (int32_t t : star(v)) touch_tet(tets[t]);
 }
 
 bool MeshWork::clean(int32_t t) const {
@@ -209,7 +458,7 @@ void MeshWork::star_faces(int32_t v, std::vector<StarFace>& out) const {
     };
     thread_local std::vector<Entry> e;
     e.clear();
-    for (int32_t t : vt[v]) {
+    for (int32_t t : star(v)) {
         const Tet& k = tets[t];
         for (int f = 0; f < 4; ++f) {
             if (k[f] == v) continue;  // face f is opposite vertex f
@@ -237,9 +486,10 @@ void MeshWork::star_faces(int32_t v, std::vector<StarFace>& out) const {
 }
 
 bool MeshWork::is_interior(int32_t v) const {
-    if (interior_stamp[v] == vstamp[v] + 1) return interior_cache[v];
+    VertexCache& c = cache(v);
+    if (c.interior_stamp == vstamp[v] + 1) return c.interior;
     bool inner = true;
-    const auto& l = vt[v];
+    const auto& l = c.star;
     for (int32_t t : l)
         if (mat[t] != mat[l[0]]) inner = false;
     if (inner) {
@@ -249,8 +499,8 @@ bool MeshWork::is_interior(int32_t v) const {
         for (const StarFace& s : faces)
             if (s.t1 < 0) inner = false;
     }
-    interior_stamp[v] = vstamp[v] + 1;
-    interior_cache[v] = inner;
+    c.interior_stamp = vstamp[v] + 1;
+    c.interior = inner;
     return inner;
 }
 
@@ -275,15 +525,16 @@ void MeshWork::interface_faces(int32_t v, std::vector<IFace>& out) const {
         out.clear();
         return;
     }
-    if (iface_stamp[v] == vstamp[v] + 1) {
-        out = iface_cache[v];
+    VertexCache& c = cache(v);
+    if (c.iface_stamp == vstamp[v] + 1) {
+        out = c.iface;
         return;
     }
     std::vector<StarFace> faces;
     star_faces(v, faces);
     interface_faces_from(faces, out);
-    iface_cache[v] = out;
-    iface_stamp[v] = vstamp[v] + 1;
+    c.iface = out;
+    c.iface_stamp = vstamp[v] + 1;
 }
 
 void MeshWork::labels_of(int32_t v, std::vector<Label>& out) const {
@@ -296,13 +547,13 @@ void MeshWork::labels_of(int32_t v, std::vector<Label>& out) const {
 }
 
 bool MeshWork::has_edge(int32_t a, int32_t b) const {
-    for (int32_t t : vt[a])
+    for (int32_t t : star(a))
         if (tet_has(tets[t], b)) return true;
     return false;
 }
 
 bool MeshWork::has_face(int32_t a, int32_t b, int32_t c) const {
-    for (int32_t t : vt[a])
+    for (int32_t t : star(a))
         if (tet_has(tets[t], b) && tet_has(tets[t], c)) return true;
     return false;
 }

@@ -1,23 +1,26 @@
 // Internal to mesh_improve: an editable tet mesh with vertex -> tet
-// incidence, per-tet quality, the original interfaces as a reference, and
+// incidence, per-tet scores, the original interfaces as a reference, and
 // the local queries the improvement actions need. Not a public interface.
+//
+// Setup is linear with a small constant: per-vertex data (stars, interface
+// faces) is made on first use, the interface reference reads a triangle
+// only when a grid cell first needs it, and in repair mode the model's
+// arrays are moved in rather than copied (and moved back by
+// write_in_place / give_back).
 #pragma once
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <deque>
+#include <unordered_map>
 #include <vector>
 
+#include "runtime/dihedral_score.h"
+#include "runtime/interface_reference.h"
 #include "runtime/mesh_improve.h"
 #include "runtime/tet_model.h"
 
 namespace strata::improve {
-
-// An unordered pair of materials (air = kNoMaterial) naming one interface.
-using Label = int64_t;
-inline Label make_label(MaterialId a, MaterialId b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<int64_t>(a + 1) << 32) | static_cast<uint32_t>(b + 1);
-}
 
 // A face containing a given vertex, seen from its star.
 struct StarFace {
@@ -27,52 +30,37 @@ struct StarFace {
     bool interface(const std::vector<MaterialId>& mat) const { return t1 < 0 || mat[t0] != mat[t1]; }
 };
 
-// An interface triangle at a vertex, oriented outward from its lower
-// material (the only one on the outer boundary).
-struct IFace {
-    std::array<int32_t, 3> v;
-    Label label;
-};
-
-// The original interfaces: triangles bucketed in a uniform grid of cell h,
-// each inserted into every cell its box grown by `reach` touches, so one
-// cell lookup finds everything within `reach` of a point.
-class InterfaceReference {
-public:
-    void build(const std::vector<Vec3>& pos, const std::vector<IFace>& faces, double h, double reach);
-    // Distance from p to the nearest original triangle of `label`, or
-    // +infinity if none lies within `reach`.
-    double distance(const Vec3& p, Label label) const;
-    // Closest point on the original triangles of `label`; false if none within reach.
-    bool project(const Vec3& p, Label label, Vec3& out) const;
-
-private:
-    uint64_t cell_key(int64_t i, int64_t j, int64_t k) const;
-    std::array<Vec3, 3> tri(std::size_t i) const { return tris_[i]; }
-    std::vector<std::array<Vec3, 3>> tris_;
-    std::vector<Label> labels_;
-    std::vector<std::pair<uint64_t, int32_t>> cells_;  // sorted (cell, triangle)
-    Vec3 origin_;
-    double h_ = 1, reach_ = 0;
-};
-
 class MeshWork {
 public:
-    MeshWork(const TetModel& model, const ImproveOptions& options);
+    // Copies the model's arrays; with `take`, moves them out of `model`
+    // instead (repair mode: the model must then get them back through
+    // write_in_place or give_back, and must not be used meanwhile).
+    MeshWork(TetModel& model, const ImproveOptions& options, bool take = false);
 
     // --- mesh ---------------------------------------------------------------
     std::vector<Vec3> pos;
     std::vector<Tet> tets;
     std::vector<MaterialId> mat;
     std::vector<char> alive;
-    std::vector<double> quality;               // Quality(t), kept current
-    std::vector<std::vector<int32_t>> vt;      // vertex -> alive tets
+    std::vector<double> quality;               // score(t), kept current
     std::vector<TetParams> params;             // empty or one per tet
     bool has_params = false;
     int32_t live_tets = 0;
+    std::size_t num_input_tets = 0;            // tets [0, n) are the input's, in order
+
+    // vertex -> alive tets (input ones ascending, then new ones as made)
+    const std::vector<int32_t>& star(int32_t v) const { return cache(v).star; }
 
     // --- settings -----------------------------------------------------------
     ImproveOptions opt;
+    // Repair mode (opt.repair_below_dihedral_deg > 0): score() is the
+    // dihedral score (runtime/dihedral_score.h) instead of the paper's
+    // Quality; collapses must raise the minimum by collapse_gain, smoothing
+    // by smooth_gain.
+    bool repair = false;
+    DihedralScore dihedral;
+    double collapse_gain = -INFINITY;  // improving: a collapse may keep the minimum (>= before)
+    double smooth_gain = 0.01;         // of the score's units (Quality: 0..10)
     double h = 1;            // lattice spacing
     double ideal_volume = 1; // for the V term
     double tol = 0.05;       // current interface tolerance (units of h)
@@ -82,6 +70,8 @@ public:
     InterfaceReference reference;
     std::vector<double> material_volume0;  // original volume per material
     std::vector<double> material_drift;    // current - original
+    // Repair mode: extreme dihedral angles of the input (degrees).
+    double input_min_dihedral = 0, input_max_dihedral = 0;
 
     // --- change tracking (lets a pass skip tets whose surroundings did not change)
     uint32_t clock = 1;
@@ -90,14 +80,29 @@ public:
     void touch_star(int32_t v);    // stamps every vertex of every tet around v
     void touch_tet(const Tet& t);
     bool clean(int32_t t) const;
+    // When log_touched is set, every stamped vertex is also appended to
+    // `touched`, and every tet made (add_tet) or reshaped (smoothing) to
+    // `changed` (the repair loop re-queues the bad tets among them).
+    bool log_touched = false;
+    std::vector<int32_t> touched;
+    std::vector<int32_t> changed;
 
     // --- editing ------------------------------------------------------------
     int32_t add_tet(const Tet& t, MaterialId m, const TetParams* p);
     void kill_tet(int32_t t);
-    double score(const Tet& t) const;  // Quality of a tet (0 if not positive)
+    double score(const Tet& t) const;  // Quality / dihedral score of a tet (0 if not positive)
     double quality_at(int32_t t) const { return score(tets[t]); }  // at the current positions
     double volume(const Tet& t) const {
         return signed_volume(pos[t[0]], pos[t[1]], pos[t[2]], pos[t[3]]);
+    }
+    // Call before moving a vertex (even tentatively): the reference keeps
+    // reading its original position.
+    void remember_position(int32_t v) {
+        if (!moved_.count(v)) moved_.emplace(v, pos[v]);
+    }
+    const Vec3& original_position(int32_t v) const {
+        auto it = moved_.find(v);
+        return it == moved_.end() ? pos[v] : it->second;
     }
 
     // --- local queries --------------------------------------------------------
@@ -107,10 +112,6 @@ public:
     void interface_faces_from(const std::vector<StarFace>& star, std::vector<IFace>& out) const;
     // One material all round and no outer boundary through v (cached per star change).
     bool is_interior(int32_t v) const;
-    mutable std::vector<uint32_t> interior_stamp;
-    mutable std::vector<char> interior_cache;
-    mutable std::vector<uint32_t> iface_stamp;  // interface faces of non-interior vertices, cached likewise
-    mutable std::vector<std::vector<IFace>> iface_cache;
     // Sorted distinct labels of the interfaces through v.
     void labels_of(int32_t v, std::vector<Label>& out) const;
     bool has_edge(int32_t a, int32_t b) const;
@@ -127,6 +128,15 @@ public:
 
     // Writes the result back (alive tets in order, unused vertices dropped).
     void write(TetModel& model, const TetModel& original) const;
+    // Writes the result into the model it was taken from (take = true), in
+    // place: surviving input tets keep their order, new tets fill the
+    // freed slots (in order of creation) and then go at the end, remaining
+    // holes are closed; unused vertices are dropped. Neighbours are
+    // recomputed only around the changed tets, the boundary triangles
+    // rebuilt. Consumes this MeshWork's arrays.
+    void write_in_place(TetModel& model);
+    // Gives the arrays back unchanged (take = true and nothing was done).
+    void give_back(TetModel& model);
 
     // --- actions (each returns true if it changed the mesh) -------------------
     bool try_face_flip(int32_t t, int f, ImproveStats& st);    // 2->3
@@ -140,6 +150,29 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
+
+private:
+    // What is known about a vertex, made on first use.
+    struct VertexCache {
+        std::vector<int32_t> star;
+        std::vector<IFace> iface;  // interface faces of a non-interior vertex
+        uint32_t iface_stamp = 0, interior_stamp = 0;  // vstamp + 1 when computed
+        char interior = 0;
+    };
+    VertexCache& cache(int32_t v) const {
+        int32_t i = slot_[v];
+        if (i < 0) i = make_cache(v);
+        return pool_[i];
+    }
+    int32_t make_cache(int32_t v) const;
+    void interface_source(int64_t id, InterfaceReference::Triangle& out) const;
+
+    mutable std::vector<int32_t> slot_;      // vertex -> index in pool_, or -1
+    mutable std::deque<VertexCache> pool_;   // (a deque: references stay valid as it grows)
+    const TetModel::Topology* topo_ = nullptr;  // the input's vertex -> tets
+    const std::vector<std::array<int32_t, 4>>* nb0_ = nullptr;  // the input's face neighbours
+    std::vector<std::array<int32_t, 4>> own_nb_;  // ... when the model had none
+    std::unordered_map<int32_t, Vec3> moved_;     // original positions of vertices moved
 };
 
 // The six edges of a tet as local vertex pairs.

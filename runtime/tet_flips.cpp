@@ -38,7 +38,7 @@ bool MeshWork::try_face_flip(int32_t t, int f, ImproveStats& st) {
     const Tet k = tets[t];
     const int32_t a = k[kTetFaces[f][0]], b = k[kTetFaces[f][1]], c = k[kTetFaces[f][2]], d = k[f];
     int32_t t1 = -1;
-    for (int32_t s : vt[a])
+    for (int32_t s : star(a))
         if (s != t && tet_has(tets[s], b) && tet_has(tets[s], c)) t1 = s;
     if (t1 < 0 || mat[t1] != mat[t]) return false;
     int32_t e = -1;
@@ -137,7 +137,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
     constexpr int kMax = 8;
     int32_t around[kMax], from[kMax], to[kMax];
     int k = 0;
-    for (int32_t s : vt[a]) {
+    for (int32_t s : star(a)) {
         if (!tet_has(tets[s], b)) continue;
         if (k == kMax) return false;
         int32_t o[2], n = 0;
@@ -222,7 +222,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
             if (open && k == 1 && sides.size() == 1) {
                 // removing the only tet must leave its region's other tets
                 // at a and b (else a or b would be left dangling)
-                if (vt[a].size() < 2 || vt[b].size() < 2) return false;
+                if (star(a).size() < 2 || star(b).size() < 2) return false;
             }
         }
     }

@@ -16,14 +16,13 @@
 
 namespace strata::improve {
 
-namespace {
-// A move must raise the minimum quality around by this much (of 10): tinier
-// gains cost whole cascades of re-tries for nothing visible.
-constexpr double kGain = 0.01;
-}
-
 bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
-    if (vt[v].empty()) return false;
+    if (star(v).empty()) return false;
+    // A move must raise the minimum quality around by smooth_gain (0.01 of
+    // 10 improving, 0.001 degrees repairing): tinier gains cost whole
+    // cascades of re-tries for nothing visible.
+    const double kGain = smooth_gain;
+    remember_position(v);
     std::vector<IFace> faces;
     interface_faces(v, faces);
     Label label = 0;
@@ -40,7 +39,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
             for (int32_t x : f.v)
                 if (x != v) nb.push_back(x);
     } else {
-        for (int32_t t : vt[v])
+        for (int32_t t : star(v))
             for (int32_t x : tets[t])
                 if (x != v) nb.push_back(x);
     }
@@ -53,7 +52,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
 
     const Vec3 old = pos[v];
     double before = INFINITY;
-    for (int32_t t : vt[v]) before = std::min(before, quality[t]);
+    for (int32_t t : star(v)) before = std::min(before, quality[t]);
 
     // Evaluates v at p: the star's minimum quality, or -1 if p is refused.
     std::vector<std::pair<MaterialId, double>> delta;
@@ -61,14 +60,14 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         pos[v] = p;
         double after = INFINITY;
         delta.clear();
-        for (int32_t t : vt[v]) {
+        for (int32_t t : star(v)) {
             const double vol = volume(tets[t]);
             if (!(vol > vol_eps)) return -1.0;
             after = std::min(after, score(tets[t]));
             if (!(after > need)) return -1.0;
         }
         if (surface) {
-            for (int32_t t : vt[v]) {
+            for (int32_t t : star(v)) {
                 const double vol = volume(tets[t]);
                 pos[v] = old;
                 const double vol0 = volume(tets[t]);
@@ -88,8 +87,28 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         }
         return after;
     };
+    // Volume-preserving placement: each tet's volume is affine in v's
+    // position, so the volume of v's first material in its star is
+    // V(p) = V(old) + G . (p - old) with G the sum of the gradients
+    // -(1/6) (opposite face's outward cross product). Removing the
+    // displacement's component along G keeps that volume exactly (and the
+    // other side's: the star's total is fixed unless v is on the outer
+    // boundary, where there is only one material).
+    Vec3 grad{0, 0, 0};
+    if (surface && repair && opt.repair_preserve_volume) {
+        const MaterialId m0 = mat[star(v)[0]];
+        for (int32_t t : star(v)) {
+            if (mat[t] != m0) continue;
+            const Tet& k = tets[t];
+            const int i = static_cast<int>(std::find(k.begin(), k.end(), v) - k.begin());
+            const Vec3 &a = pos[k[kTetFaces[i][0]]], &b = pos[k[kTetFaces[i][1]]], &c = pos[k[kTetFaces[i][2]]];
+            grad -= cross(b - a, c - a) / 6.0;
+        }
+    }
+    const double grad2 = dot(grad, grad);
     auto place = [&](Vec3 p, Vec3& out) {
         if (surface && !reference.project(p, label, p)) return false;
+        if (grad2 > 0) p -= grad * (dot(grad, p - old) / grad2);
         if (length(p - old) < 1e-9 * h) return false;
         out = p;
         return true;
@@ -114,8 +133,8 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         normal = normalize(normal);
         for (int iter = 0; iter < 3; ++iter) {
             pos[v] = cur;
-            int32_t worst = vt[v][0];
-            for (int32_t t : vt[v])
+            int32_t worst = star(v)[0];
+            for (int32_t t : star(v))
                 if (quality_at(t) < quality_at(worst)) worst = t;
             const double eps = 1e-3 * h;
             Vec3 grad;
@@ -152,7 +171,10 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // re-evaluate at the chosen point for its volume deltas, then commit
     evaluate(best, -INFINITY);
     pos[v] = best;
-    for (int32_t t : vt[v]) quality[t] = score(tets[t]);
+    for (int32_t t : star(v)) {
+        quality[t] = score(tets[t]);
+        if (log_touched) changed.push_back(t);
+    }
     if (surface) apply_volume(delta);
     ++clock;
     touch_star(v);

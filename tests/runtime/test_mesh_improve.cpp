@@ -4,6 +4,7 @@
 // of every material's boundary and every interface) and stay near the true
 // interfaces.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <map>
 #include <set>
@@ -11,6 +12,7 @@
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
+#include "runtime/mesh_work.h"
 #include "runtime/model_check.h"
 #include "runtime/tet_quality.h"
 #include "tet_test_util.h"
@@ -196,6 +198,236 @@ TEST(MeshImprove, RefusesInvertedTetsAndLeavesTinyModelsSound) {
     expect_sound(m);
     TetModel empty;
     EXPECT_EQ(improve_mesh(empty, quiet()).tets_after, 0u);
+}
+
+// --- repair mode ----------------------------------------------------------
+
+ImproveOptions repair_options(double below = 12, double above = 162) {
+    ImproveOptions o = quiet();
+    o.repair_below_dihedral_deg = below;
+    o.repair_above_dihedral_deg = above;
+    return o;
+}
+
+// Tets with a dihedral angle outside [below, above], from model_check's angles.
+std::size_t count_bad(const TetModel& m, double below = 12, double above = 162) {
+    std::size_t n = 0;
+    for (const Tet& k : m.tets) {
+        double a[6];
+        tet_dihedral_angles(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]], a);
+        bool bad = false;
+        for (double x : a) bad |= x * 180 / M_PI < below || x * 180 / M_PI > above;
+        n += bad;
+    }
+    return n;
+}
+
+// max | |p| - r | over the vertices of the nested spheres' interface triangles
+double nested_sphere_vertex_deviation(const TetModel& m) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        const double r = s.b == kNoMaterial ? 1.0 : (std::min(s.a, s.b) == 0 ? 0.8 : 0.5);
+        for (const auto& t : s.mesh.triangles)
+            for (int32_t v : t) worst = std::max(worst, std::abs(length(s.mesh.positions[v]) - r));
+    }
+    return worst;
+}
+
+const double kShellVolume[3] = {ball_volume(1.0) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
+
+void expect_identical(const TetModel& a, const TetModel& b) {
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    for (std::size_t i = 0; i < a.positions.size(); ++i) ASSERT_EQ(a.positions[i], b.positions[i]) << "vertex " << i;
+    ASSERT_EQ(a.tets, b.tets);
+    ASSERT_EQ(a.tet_material, b.tet_material);
+    ASSERT_EQ(a.neighbors, b.neighbors);
+    ASSERT_EQ(a.colors, b.colors);
+    ASSERT_EQ(a.boundary.size(), b.boundary.size());
+    for (std::size_t i = 0; i < a.boundary.size(); ++i) {
+        ASSERT_EQ(a.boundary[i].tet, b.boundary[i].tet);
+        ASSERT_EQ(a.boundary[i].v, b.boundary[i].v);
+    }
+}
+
+// The raw lattice (many slivers): repair removes almost all bad tets and
+// keeps the model sound, its volumes and interfaces.
+TEST(SliverRepair, NestedSpheresLattice) {
+    const int cells = 16;
+    const double h = 2.2 / cells;
+    const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), quiet_lattice());
+    const std::size_t bad0 = count_bad(lattice);
+    ASSERT_GT(bad0, lattice.tets.size() / 20);  // the stress case: more than 5 % bad
+    const auto v0 = material_volumes(lattice);
+    const auto topo0 = topology(lattice);
+    const double dev0 = nested_sphere_vertex_deviation(lattice);
+    TetModel m = lattice;
+    const ImproveOptions o = repair_options();
+    const ImproveStats st = improve_mesh(m, o);
+    expect_sound(m);
+    EXPECT_EQ(topology(m), topo0);
+    // Not every bad tet can be repaired: the worst that stay sit on thin
+    // interface triangles (a flat tet on a sliver triangle cannot be fixed
+    // without moving the interface beyond the tolerance), so the claim is a
+    // large reduction, and the stats must agree with an independent count.
+    const std::size_t bad1 = count_bad(m);
+    EXPECT_LT(bad1, bad0 / 10) << bad0 << " -> " << bad1;
+    EXPECT_EQ(st.bad_before, bad0);
+    EXPECT_EQ(st.bad_after, bad1);
+    EXPECT_EQ(st.tets_after, m.tets.size());
+    EXPECT_GT(measure_quality(m).mean_radius_ratio, measure_quality(lattice).mean_radius_ratio);
+    // volumes: within the budget of the lattice's, and so no further from
+    // the analytic shells than the lattice was plus that budget
+    const auto v1 = material_volumes(m);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+        EXPECT_LE(std::abs(v1[k] - kShellVolume[k]), std::abs(v0[k] - kShellVolume[k]) + o.volume_tolerance * v0[k]);
+    }
+    // interfaces: vertices move only along them, within tol * h
+    EXPECT_LE(nested_sphere_vertex_deviation(m), dev0 + o.interface_tolerance * h * 1.01);
+}
+
+// With most slivers gone already (snapping moves the interfaces through
+// the lattice vertices near them, as warping does), repair fixes every bad tet.
+TEST(SliverRepair, NearlyCleanLatticeIsFullyRepaired) {
+    const int cells = 16;
+    const double h = 2.2 / cells;
+    LatticeOptions lo = quiet_lattice();
+    lo.snap = 0.2;
+    const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), lo);
+    const std::size_t bad0 = count_bad(lattice);
+    ASSERT_GT(bad0, 0u);
+    ASSERT_LT(bad0, lattice.tets.size() / 10);
+    const auto v0 = material_volumes(lattice);
+    const double dev0 = nested_sphere_vertex_deviation(lattice);
+    TetModel m = lattice;
+    const ImproveOptions o = repair_options();
+    const ImproveStats st = improve_mesh(m, o);
+    expect_sound(m);
+    EXPECT_EQ(count_bad(m), 0u);
+    EXPECT_EQ(st.bad_after, 0u);
+    EXPECT_GE(measure_quality(m).min_dihedral_deg, 12.0 - 1e-9);
+    EXPECT_LE(measure_quality(m).max_dihedral_deg, 162.0 + 1e-9);
+    EXPECT_GE(st.min_dihedral_after, 12.0 - 1e-9);
+    const auto v1 = material_volumes(m);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+    EXPECT_LE(nested_sphere_vertex_deviation(m), dev0 + o.interface_tolerance * h * 1.01);
+    // no simplification: the count changes only by what flips and a few collapses do
+    EXPECT_NEAR(static_cast<double>(m.tets.size()), static_cast<double>(lattice.tets.size()), 0.02 * lattice.tets.size());
+}
+
+TEST(SliverRepair, DeterministicForAnyThreadCount) {
+    TetModel lattice = mesh_lattice(nested_precedence(12), table({"crust", "mantle", "core"}), quiet_lattice());
+    lattice.ensure_tet_params();
+    TetModel a = lattice, b = lattice, c = lattice;
+    improve_mesh(a, repair_options());
+    improve_mesh(b, repair_options());
+    {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        improve_mesh(c, repair_options());
+    }
+    expect_identical(a, b);
+    expect_identical(a, c);
+    ASSERT_NE(a.tets, lattice.tets);  // it did something
+    // per-tet parameters follow their material
+    ASSERT_EQ(a.tet_params.size(), a.tets.size());
+    for (std::size_t t = 0; t < a.tets.size(); ++t)
+        EXPECT_EQ(a.tet_params[t].density, static_cast<float>(a.materials[a.tet_material[t]].density));
+}
+
+TEST(SliverRepair, LeavesAModelWithoutBadTetsUntouched) {
+    // every cell inside: the uncut five-tet lattice; its corner tets have
+    // dihedral angles of 90 and acos(1/sqrt 3) = 54.7 degrees, the central
+    // ones 70.5
+    SampledScene s;
+    s.grid = cube_grid(1.0, 6);
+    s.volumes.push_back(sample(s.grid, "box", [](const Vec3&) { return -1.0; }, {{-INFINITY, 0.0, mat(0)}}));
+    const TetModel lattice = mesh_lattice(s, table({"x"}), quiet_lattice());
+    ASSERT_EQ(count_bad(lattice), 0u);
+    TetModel m = lattice;
+    const ImproveStats st = improve_mesh(m, repair_options());
+    EXPECT_EQ(st.bad_before, 0u);
+    EXPECT_EQ(st.bad_after, 0u);
+    EXPECT_NEAR(st.min_dihedral_before, std::acos(1 / std::sqrt(3.0)) * 180 / M_PI, 1e-9);
+    EXPECT_NEAR(st.max_dihedral_before, 90.0, 1e-9);
+    expect_identical(m, lattice);
+    // Asking for more than the corner tets have: whatever repair does, it
+    // never lowers the worst score (every action raises the minimum of the
+    // tets it touches).
+    m = lattice;
+    const ImproveStats st2 = improve_mesh(m, repair_options(60, 120));
+    expect_sound(m);
+    EXPECT_EQ(st2.bad_before, count_bad(lattice, 60, 120));
+    EXPECT_EQ(st2.bad_after, count_bad(m, 60, 120));
+    EXPECT_GE(st2.min_quality_after, st2.min_quality_before);
+    EXPECT_GE(measure_quality(m).min_dihedral_deg, measure_quality(lattice).min_dihedral_deg - 1e-9);
+}
+
+TEST(SliverRepair, TwoSpherePrecedenceKeepsItsJunction) {
+    const TetModel lattice = mesh_lattice(two_sphere_precedence(12), table({"a", "b"}), quiet_lattice());
+    const auto topo0 = topology(lattice);
+    const auto v0 = material_volumes(lattice);
+    TetModel m = lattice;
+    const ImproveOptions o = repair_options();
+    improve_mesh(m, o);
+    expect_sound(m);
+    EXPECT_EQ(topology(m), topo0);
+    EXPECT_LT(count_bad(m), count_bad(lattice) / 4);
+    const auto v1 = material_volumes(m);
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+}
+
+TEST(SliverRepair, RefusesInvertedTetsWithoutTouchingTheModel) {
+    TetModel m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    m.tets = {{0, 2, 1, 3}};  // negative
+    m.tet_material = {0};
+    m.materials = table({"x"});
+    m.rebuild_adjacency();
+    const TetModel before = m;
+    EXPECT_THROW(improve_mesh(m, repair_options()), RuntimeError);
+    EXPECT_EQ(m.tets, before.tets);
+    EXPECT_EQ(m.positions, before.positions);
+    TetModel empty;
+    EXPECT_EQ(improve_mesh(empty, repair_options()).tets_after, 0u);
+}
+
+// Volume-preserving placement: smoothing an interface vertex in repair
+// mode keeps every material's volume (to rounding), while plain sliding
+// along the curved interface does not.
+TEST(SliverRepair, InterfaceSmoothingKeepsMaterialVolumes) {
+    TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), quiet_lattice());
+    for (bool preserve : {true, false}) {
+        TetModel m = lattice;
+        ImproveOptions o = repair_options();
+        o.repair_preserve_volume = preserve;
+        o.volume_tolerance = 1.0;  // no budget in the way: measure what sliding does
+        improve::MeshWork w(m, o);
+        auto volumes = [&] {
+            std::vector<double> v(3, 0.0);
+            for (std::size_t t = 0; t < w.tets.size(); ++t)
+                if (w.alive[t]) v[w.mat[t]] += w.volume(w.tets[t]);
+            return v;
+        };
+        ImproveStats st;
+        double worst = 0;
+        int moved = 0;
+        std::vector<improve::Label> labels;
+        for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && moved < 40; ++v) {
+            w.labels_of(v, labels);
+            if (labels.size() != 1) continue;  // one interface through v
+            const auto before = volumes();
+            if (!w.try_smooth(v, st)) continue;
+            ++moved;
+            const auto after = volumes();
+            for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(after[k] - before[k]) / before[k]);
+        }
+        ASSERT_GE(moved, 10) << "preserve " << preserve;
+        if (preserve) {
+            EXPECT_LT(worst, 1e-12);
+        } else {
+            EXPECT_GT(worst, 1e-7);
+        }
+    }
 }
 
 }  // namespace

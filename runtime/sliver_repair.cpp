@@ -1,0 +1,178 @@
+// Sliver repair (see sliver_repair.h).
+#include "runtime/sliver_repair.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include "runtime/dihedral_score.h"
+#include "runtime/mesh_work.h"
+
+namespace strata::improve {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Tries the actions on one bad tet; true if the mesh changed.
+bool repair_tet(MeshWork& w, int32_t t, ImproveStats& st) {
+    for (int f = 0; f < 4; ++f)
+        if (w.try_face_flip(t, f, st)) return true;
+    for (int e = 0; e < 6; ++e)
+        if (w.try_edge_flip(t, e, st)) return true;
+    // half-edge collapses of the short edges, best result first
+    {
+        struct Candidate {
+            double value;
+            int32_t v, x;
+        };
+        std::vector<Candidate> cands;
+        const Tet k = w.tets[t];
+        const double max_len = w.opt.repair_collapse_length * w.h;
+        for (const auto& e : kTetEdges) {
+            const int32_t a = k[e[0]], b = k[e[1]];
+            if (!(length(w.pos[a] - w.pos[b]) < max_len)) continue;
+            for (auto [v, x] : {std::pair{a, b}, std::pair{b, a}}) {
+                double before = INFINITY;
+                for (int32_t s : w.star(v)) before = std::min(before, w.quality[s]);
+                const double value = w.collapse_value(v, x, before);
+                if (value > before) cands.push_back({value, v, x});
+            }
+        }
+        std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+            return a.value != b.value ? a.value > b.value : (a.v != b.v ? a.v < b.v : a.x < b.x);
+        });
+        for (const Candidate& c : cands)
+            if (w.try_collapse(c.v, c.x, st)) return true;
+    }
+    bool changed = false;
+    const Tet k = w.tets[t];
+    for (int32_t v : k)
+        if (w.alive[t] && w.try_smooth(v, st)) changed = true;
+    return changed;
+}
+
+}  // namespace
+
+ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    ImproveStats st;
+    st.tets_before = st.tets_after = model.tets.size();
+    st.vertices_before = st.vertices_after = model.positions.size();
+    if (model.tets.empty()) return st;
+    MeshWork w(model, options, /*take=*/true);  // the model's arrays move in (and back out below)
+    const int32_t n0 = static_cast<int32_t>(w.tets.size());
+    const double below = options.repair_below_dihedral_deg;
+    st.length_scale = w.h;
+    st.final_interface_tolerance = w.tol;
+    st.min_dihedral_before = w.input_min_dihedral;
+    st.max_dihedral_before = w.input_max_dihedral;
+
+    // the queue: worst first, ties by id
+    using Entry = std::pair<double, int32_t>;
+    std::vector<Entry> initial;
+    double qmin = INFINITY;
+    for (int32_t t = 0; t < n0; ++t) {
+        qmin = std::min(qmin, w.quality[t]);
+        if (w.quality[t] < below) initial.push_back({w.quality[t], t});
+    }
+    st.min_quality_before = qmin;
+    st.bad_before = initial.size();
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue(std::greater<Entry>(), std::move(initial));
+    std::vector<char> queued(n0, 0);
+    for (int32_t t = 0; t < n0; ++t) queued[t] = w.quality[t] < below;
+    st.setup_seconds = seconds_since(start);
+
+    w.collapse_gain = 1e-9;  // collapses must raise the minimum too
+    w.log_touched = true;
+    const std::size_t max_actions = options.repair_max_actions_per_tet > 0
+                                        ? static_cast<std::size_t>(options.repair_max_actions_per_tet) * st.bad_before
+                                        : SIZE_MAX;
+    std::size_t actions = 0;
+    auto consider = [&](int32_t x) {
+        if (static_cast<std::size_t>(x) >= queued.size()) queued.resize(w.tets.size(), 0);
+        if (!w.alive[x] || queued[x] || !(w.quality[x] < below)) return;
+        queue.push({w.quality[x], x});
+        queued[x] = 1;
+    };
+    while (!queue.empty() && actions < max_actions) {
+        const auto [q, t] = queue.top();
+        queue.pop();
+        queued[t] = 0;
+        if (!w.alive[t] || !(w.quality[t] < below)) continue;
+        if (q != w.quality[t]) {  // reshaped since it was queued
+            consider(t);
+            continue;
+        }
+        if (w.clean(t)) continue;  // failed before, and nothing around it changed
+        ++st.repair_tries;
+        w.touched.clear();
+        w.changed.clear();
+        if (repair_tet(w, t, st)) {
+            ++actions;
+            for (int32_t x : w.changed) consider(x);
+            for (int32_t v : w.touched)
+                for (int32_t x : w.star(v)) consider(x);
+        } else {
+            w.tried[t] = w.clock;
+        }
+    }
+
+    if (actions == 0) {  // nothing could be done: the model gets its arrays back as they were
+        w.give_back(model);
+        st.bad_after = st.bad_before;
+        st.min_quality_after = st.min_quality_before;
+        st.min_dihedral_after = st.min_dihedral_before;
+        st.max_dihedral_after = st.max_dihedral_before;
+        st.seconds = seconds_since(start);
+        return st;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    w.write_in_place(model);
+    st.write_seconds = seconds_since(t0);
+    // what is left, measured on the written model (parallel, order-free reductions)
+    struct Acc {
+        std::size_t bad = 0;
+        double qmin = INFINITY, lo = INFINITY, hi = -INFINITY;
+    };
+    const DihedralScore score = w.dihedral;
+    const Acc acc = tbb::parallel_reduce(
+        tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), Acc{},
+        [&](const tbb::blocked_range<int32_t>& r, Acc a) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                const Tet& k = model.tets[t];
+                double lo, hi;
+                tet_dihedral_extremes(model.positions[k[0]], model.positions[k[1]], model.positions[k[2]],
+                                      model.positions[k[3]], lo, hi);
+                const double q = score.from_extremes(lo, hi);
+                a.bad += q < below;
+                a.qmin = std::min(a.qmin, q);
+                a.lo = std::min(a.lo, lo);
+                a.hi = std::max(a.hi, hi);
+            }
+            return a;
+        },
+        [](Acc a, const Acc& b) {
+            a.bad += b.bad;
+            a.qmin = std::min(a.qmin, b.qmin);
+            a.lo = std::min(a.lo, b.lo);
+            a.hi = std::max(a.hi, b.hi);
+            return a;
+        });
+    st.bad_after = acc.bad;
+    st.min_quality_after = acc.qmin;
+    st.min_dihedral_after = acc.lo;
+    st.max_dihedral_after = acc.hi;
+    st.tets_after = model.tets.size();
+    st.vertices_after = model.positions.size();
+    st.seconds = seconds_since(start);
+    return st;
+}
+
+}  // namespace strata::improve
