@@ -13,22 +13,30 @@
 // the interfaces to the true level sets (max over sampled interface points
 // of |distance - level|; spheres: analytic, armadillo: exact mesh
 // distance), in units of the lattice spacing h; throughput (tets per wall
-// second) and its ratio to CGAL's.
+// second) and its ratio to CGAL's tets/s in each of two configurations
+// (columns /CGAL20 and /CGAL4).
 //
 // CGAL Mesh_3 (bench/cgal_labeled_mesh.h): a labelled function domain
 // (spheres: the analytic radius; armadillo: trilinear interpolation of the
 // same samples the lattice mesher cuts, labelled by the same layer ranges),
 // every interface seeded, refinement, then perturb + exude, Parallel_tag
-// (TBB, every core). Its size (facet_size = cell_size = s, facet_distance =
-// s/20, facet angle 25, radius-edge 3) is searched so that its tet count
+// (TBB, every core). facet_size = cell_size = s, facet angle 25, radius-edge
+// 3, and facet_distance s/20 (tight, as in bench_lattice) or s/4 (the ratio
+// of CGAL's example mesh_implicit_sphere.cpp): quality depends strongly on
+// it on the armadillo. For each, s is searched so that the tet count
 // matches the lattice+improve row's (up to BENCH_CGAL_RUNS runs, default 3,
-// stopping within 5 %; BENCH_CGAL_SIZE=s runs once at s). Its tets are
+// stopping within 5 %; BENCH_CGAL_SIZE=s runs once at s); the run nearest
+// the count (marked *) is the reference of its ratio column. CGAL's tets are
 // converted to a TetModel and measured by the same functions as ours. The
 // armadillo's CGAL seconds include the sampling of the distance field (its
-// input), as the lattice rows' do.
+// input), as the lattice rows' do. CGAL's Parallel_tag refinement is not
+// deterministic: counts vary by a few % from run to run.
 //
 // Environment: BENCH_QUALITY_NO_IMPROVE / _NO_SIMPLIFY / _NO_TETGEN / _NO_CGAL
-// skip rows; BENCH_QUALITY_WORST=n prints the n worst tets of each row.
+// skip rows; BENCH_QUALITY_WORST=n prints the n worst tets of each row;
+// experiments: BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
+// bound and facet angle, BENCH_CGAL_EXACT=1 gives CGAL the exact mesh
+// distance instead of the samples (armadillo; far slower).
 #define CGAL_LINKED_WITH_TBB 1
 #define CGAL_CONCURRENT_MESH_3 1
 #include "bench/cgal_labeled_mesh.h"
@@ -93,7 +101,7 @@ struct Row {
     bool conforming = false;
     double volume_error = NAN;  // worst relative material volume error
     double hausdorff_h = NAN;   // interface Hausdorff distance / h
-    double vs_cgal = NAN;       // (tets/s) / (CGAL's tets/s at the matched size)
+    double vs_cgal[2] = {NAN, NAN};  // (tets/s) / CGAL's tets/s, per configuration, at the matched size
     double tets_per_second() const { return seconds > 0 ? tets / seconds : NAN; }
 };
 
@@ -214,29 +222,40 @@ std::string in_h(double x) {
 }
 
 void print(std::FILE* out, const Row& r) {
-    char ratio[32] = "   -  ";
-    if (std::isfinite(r.vs_cgal)) std::snprintf(ratio, sizeof ratio, "%6.2f", r.vs_cgal);
-    std::fprintf(out, "| %-10s | %-26s | %8zu | %7.2f | %7.2f | %7.1f | %7zu | %7.3f | %-4s | %7s | %9s | %8.0f | %7s |\n",
+    char ratio[2][32] = {"-", "-"};
+    for (int i = 0; i < 2; ++i)
+        if (std::isfinite(r.vs_cgal[i])) std::snprintf(ratio[i], sizeof ratio[i], "%.3f", r.vs_cgal[i]);
+    std::fprintf(out, "| %-10s | %-26s | %8zu | %7.2f | %7.2f | %7.1f | %7zu | %7.3f | %-4s | %7s | %9s | %8.0f | %7s | %7s |\n",
                  r.model.c_str(), r.mesher.c_str(), r.tets, r.seconds, r.q.min_dihedral_deg, r.q.max_dihedral_deg,
                  r.under10, r.q.mean_radius_ratio, r.conforming ? "yes" : "NO",
                  std::isfinite(r.volume_error) ? percent(r.volume_error).c_str() : "-",
-                 std::isfinite(r.hausdorff_h) ? in_h(r.hausdorff_h).c_str() : "-", r.tets_per_second(), ratio);
+                 std::isfinite(r.hausdorff_h) ? in_h(r.hausdorff_h).c_str() : "-", r.tets_per_second(), ratio[0], ratio[1]);
     std::fflush(out);
 }
 
 void header() {
-    std::printf("| model      | mesher                     |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |   tets/s | vs CGAL |\n");
-    std::printf("|------------|----------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|----------|---------|\n");
+    std::printf("| model      | mesher                     |     tets | seconds | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff |   tets/s | /CGAL20 | /CGAL4  |\n");
+    std::printf("|------------|----------------------------|----------|---------|---------|---------|---------|---------|------|---------|-----------|----------|---------|---------|\n");
 }
 
-// One CGAL run at size s: the model and its wall seconds.
-using CgalRun = std::function<TetModel(double s, double& seconds)>;
+// One CGAL run at size s and facet distance ratio fd: the model and its wall seconds.
+using CgalRun = std::function<TetModel(double s, double fd, double& seconds)>;
+
+// The two CGAL configurations: facet_distance = s/20 (tight: bench_lattice's)
+// and s/4 (the ratio of CGAL's own Mesh_3 example mesh_implicit_sphere.cpp).
+struct CgalConfig {
+    const char* tag;
+    double facet_distance_ratio;
+};
+constexpr CgalConfig kCgalConfigs[2] = {{"/20", 1.0 / 20}, {"/4", 1.0 / 4}};
 
 // CGAL sizes searched towards `target` tets: the first guess from the
 // volume (CGAL made about V / (0.18 s^3) tets for size s on the spheres), then a secant step in log-log (clamped to
 // exponents -1.5..-4, surface refinement makes it shallower than -3).
-void run_cgal_rows(const std::string& name, std::size_t target, double volume, const CgalRun& run,
+// Returns the index in `rows` of the run nearest the target, or -1.
+long run_cgal_rows(const std::string& name, std::size_t target, double volume, const CgalRun& run, int config,
                    const std::function<void(Row&, const TetModel&)>& extra, std::vector<Row>& rows) {
+    const CgalConfig& cfg = kCgalConfigs[config];
     int max_runs = 3;
     if (const char* e = std::getenv("BENCH_CGAL_RUNS")) max_runs = std::max(1, std::atoi(e));
     double s = std::cbrt(volume / (0.18 * static_cast<double>(target)));
@@ -247,13 +266,13 @@ void run_cgal_rows(const std::string& name, std::size_t target, double volume, c
         double secs = 0;
         TetModel m;
         try {
-            m = run(s, secs);
+            m = run(s, cfg.facet_distance_ratio, secs);
         } catch (const std::exception& e) {
-            std::printf("| %-10s | CGAL s=%.4f failed: %s\n", name.c_str(), s, e.what());
-            return;
+            std::printf("| %-10s | CGAL%s s=%.4f failed: %s\n", name.c_str(), cfg.tag, s, e.what());
+            break;
         }
         char label[64];
-        std::snprintf(label, sizeof label, "CGAL Mesh_3 s=%.4f", s);
+        std::snprintf(label, sizeof label, "CGAL fd=s%s s=%.4f", cfg.tag, s);
         Row r = measure(name, label, m, secs);
         extra(r, m);
         print(stderr, r);
@@ -273,11 +292,9 @@ void run_cgal_rows(const std::string& name, std::size_t target, double volume, c
         }
         s *= std::pow(static_cast<double>(target) / n, 1 / k);
     }
-    if (best >= rows.size()) return;
-    const double ref = rows[best].tets_per_second();
+    if (best >= rows.size()) return -1;
     rows[best].mesher += " *";
-    for (Row& r : rows)
-        if (r.model == name) r.vs_cgal = r.tets_per_second() / ref;
+    return static_cast<long>(best);
 }
 
 void run_model(const std::string& name, const TetModel& lattice, double lattice_seconds, double h,
@@ -354,7 +371,11 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
     if (!std::getenv("BENCH_QUALITY_NO_CGAL")) {
         double volume = 0;
         for (int32_t t = 0; t < lattice.num_tets(); ++t) volume += lattice.tet_volume(t);
-        run_cgal_rows(name, improved_tets, volume, cgal, extra, rows);
+        long ref[2];
+        for (int c = 0; c < 2; ++c) ref[c] = run_cgal_rows(name, improved_tets, volume, cgal, c, extra, rows);
+        for (int c = 0; c < 2; ++c)
+            if (ref[c] >= 0)
+                for (Row& r : rows) r.vs_cgal[c] = r.tets_per_second() / rows[ref[c]].tets_per_second();
     }
     for (const Row& r : rows) print(stdout, r);
 }
@@ -363,19 +384,22 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
 // grid's edges; `input_seconds` (producing CGAL's input) is added to its time.
 CgalRun cgal_runner(std::function<int(const Vec3&)> label, const Grid& grid, const MaterialTable& materials,
                     double input_seconds) {
-    return [=](double s, double& seconds) {
+    return [=](double s, double fd, double& seconds) {
         bench::CgalMeshOptions o;
         o.size = s;
+        o.facet_distance_ratio = fd;
+        if (const char* e = std::getenv("BENCH_CGAL_RE")) o.cell_radius_edge_ratio = std::atof(e);
+        if (const char* e = std::getenv("BENCH_CGAL_FA")) o.facet_angle_deg = std::atof(e);
         bench::CgalMeshStats st;
         auto t0 = std::chrono::steady_clock::now();
         TetModel m = bench::cgal_mesh_labeled(label, grid.bounds(), grid, materials, o, &st);
         seconds = input_seconds + st.seed_seconds + st.refine_seconds;
         std::fprintf(stderr,
-                     "  CGAL s=%.4f: %zu seeds on %zu patches (%.2fs), refine+perturb+exude %.2fs (%d threads), "
+                     "  CGAL s=%.4f fd=%.5f: %zu seeds on %zu patches (%.2fs), refine+perturb+exude %.2fs (%d threads), "
                      "%zu tets, %zu facets in complex (%zu with one label both sides) vs %zu interface triangles in the model, "
                      "%zu cells dropped, "
                      "conversion %.2fs\n",
-                     s, st.seeds, st.patches_seeded, st.seed_seconds, st.refine_seconds,
+                     s, s * fd, st.seeds, st.patches_seeded, st.seed_seconds, st.refine_seconds,
                      tbb::info::default_concurrency(), m.tets.size(), st.complex_facets, st.complex_facets_same_label, st.model_interface_triangles,
                      st.cells_outside_table, seconds_since(t0) - st.seed_seconds - st.refine_seconds);
         return m;
@@ -407,8 +431,8 @@ std::function<int(const Vec3&)> sampled_label(const Grid& g, const SampledVolume
 int main(int argc, char** argv) {
     const int cells = argc > 1 ? std::atoi(argv[1]) : 40;
     const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 48;
-    std::printf("(%d threads: TetGen and improve_mesh sequential, lattice and CGAL Mesh_3 parallel; * = CGAL run "
-                "nearest the lattice+improve tet count, the vs-CGAL reference)\n",
+    std::printf("(%d threads: TetGen and improve_mesh sequential, lattice and CGAL Mesh_3 parallel; * = the CGAL run "
+                "nearest the lattice+improve tet count in each configuration, the reference of its ratio column)\n",
                 tbb::info::default_concurrency());
     header();
     std::fflush(stdout);
@@ -493,9 +517,14 @@ int main(int argc, char** argv) {
                 }
             }
             r.hausdorff_h = worst / h;
-        }, cgal_runner(sampled_label(ss.grid, ss.volumes[0]), ss.grid, scene.materials, sample_seconds));
+        }, std::getenv("BENCH_CGAL_EXACT")
+               ? cgal_runner([field, skin](const Vec3& p) {
+                     const double d = field->eval(p);
+                     return d > 0 ? 0 : (d > -skin ? 1 : 2);
+                 }, ss.grid, scene.materials, 0.0)
+               : cgal_runner(sampled_label(ss.grid, ss.volumes[0]), ss.grid, scene.materials, sample_seconds));
     } else {
-        std::printf("(armadillo skipped: %s not found)\n", arm.c_str());
+        if (arm_cells > 0) std::printf("(armadillo skipped: %s not found)\n", arm.c_str());
     }
     return 0;
 }
