@@ -26,6 +26,8 @@
 
 #include "runtime/errors.h"
 #include "runtime/progress.h"
+#include "runtime/graded_lattice.h"
+#include "runtime/lattice_warp.h"
 #include "runtime/tet_cutting.h"
 
 namespace strata {
@@ -75,6 +77,9 @@ struct VolumeInfo {
     std::vector<float> clamped;                     // copy with non-finite / huge values limited
     int range_offset = 0;                           // global range ids
     std::vector<double> levels;                     // levels where the result changes, sorted
+    std::vector<double> bounds;                     // every finite range bound (levels, claim ends)
+    std::vector<double> level_accuracy;             // per level: adaptive tolerance (0 = always fine)
+    bool procedural = false;                        // some range is procedural
     std::vector<std::pair<double, double>> claims;  // value intervals giving a material, merged
     double eps = 0;                                 // snapping distance of this volume's values
 };
@@ -139,7 +144,10 @@ private:
 
     void setup_volumes();
     void generate_lattice_tets();
+    void generate_adaptive_tets();
+    CellVerdict adaptive_verdict(const LatticeTet& t) const;
     void cut_level(int w, double level);
+    void warp_level(int w, double level);
     void assign_tags();
     void procedural_group(int tag);
     TetModel assemble();
@@ -212,14 +220,25 @@ void Mesher::setup_volumes() {
         }
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        vi.bounds = cand;
         for (double L : cand) {
             int below = -1, above = -1;
             for (std::size_t r = 0; r < rs.size(); ++r) {
                 if (below < 0 && rs[r].lo < L && L <= rs[r].hi) below = static_cast<int>(r);
                 if (above < 0 && rs[r].lo <= L && L < rs[r].hi) above = static_cast<int>(r);
             }
-            if (substance_key(w, below) != substance_key(w, above)) vi.levels.push_back(L);
+            if (substance_key(w, below) != substance_key(w, above)) {
+                vi.levels.push_back(L);
+                // the stricter of the two layers it bounds
+                double acc = INFINITY;
+                for (int r : {below, above})
+                    if (r >= 0 && rs[r].accuracy >= 0) acc = std::min(acc, rs[r].accuracy);
+                if (!std::isfinite(acc)) acc = opt_.adaptive_accuracy >= 0 ? opt_.adaptive_accuracy : 0.05 * g_.h;
+                vi.level_accuracy.push_back(acc);
+            }
         }
+        for (const auto& r : rs)
+            if (r.substance.is_procedural()) vi.procedural = true;
         // Snap within snap * h, but never more than a quarter of the thinnest
         // layer, so no layer can collapse onto one vertex.
         vi.eps = opt_.snap * g_.h;
@@ -258,8 +277,11 @@ void Mesher::generate_lattice_tets() {
                         double x = value(corner[q], w);
                         mn = std::min(mn, x), mx = std::max(mx, x);
                     }
+                    // Warping needs complete stars around the vertices it
+                    // moves: keep the cells next to a level too.
+                    const double margin = vols_[w].eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
                     for (double L : vols_[w].levels)
-                        if (L >= mn - vols_[w].eps && L <= mx + vols_[w].eps) air = false;
+                        if (L >= mn - margin && L <= mx + margin) air = false;
                     if (air && substance_key(w, range_of(w, mn)) >= 0) air = false;
                 }
                 if (air) continue;
@@ -272,6 +294,104 @@ void Mesher::generate_lattice_tets() {
         if (progress_) progress_->advance();
     });
     for (const auto& ch : chunks_) st_.lattice_tets += ch.tets.size();
+}
+
+// The adaptive lattice's predicate: Refine where a level crosses the tet's
+// bounding box (samples inside it on both sides) unless the tet's linear
+// interpolant is accurate there, or where a procedural substance needs the
+// lattice spacing; Keep where some volume gives a material or a level is
+// near (warping needs the stars of near-level vertices complete); else the
+// tet is air.
+CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = hi[a] = t.v[0][a];
+        for (int i = 1; i < 4; ++i) lo[a] = std::min(lo[a], t.v[i][a]), hi[a] = std::max(hi[a], t.v[i][a]);
+    }
+    bool material = false, near = false, crossed = false;
+    double tol = INFINITY;
+    std::array<int, 32> crossing_volumes;
+    int ncross = 0;
+    for (int w = 0; w < nvol_; ++w) {
+        const VolumeInfo& vi = vols_[w];
+        double mn = INFINITY, mx = -INFINITY;
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    double x = vi.samples[g_.index(i, j, k)];
+                    mn = std::min(mn, x), mx = std::max(mx, x);
+                }
+        const double margin = vi.eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
+        bool here = false;
+        for (std::size_t l = 0; l < vi.levels.size(); ++l) {
+            const double L = vi.levels[l];
+            if (L >= mn - vi.eps && L <= mx + vi.eps) here = true, tol = std::min(tol, vi.level_accuracy[l]);
+            if (L >= mn - margin && L <= mx + margin) near = true;
+        }
+        if (here) {
+            crossed = true;
+            if (ncross == static_cast<int>(crossing_volumes.size())) return CellVerdict::Refine;
+            crossing_volumes[ncross++] = w;
+        } else if (substance_key(w, range_of(w, mn)) >= 0) {
+            material = true;
+            if (vi.sv->ranges[range_of(w, mn)].substance.is_procedural()) return CellVerdict::Refine;
+        }
+    }
+    if (!crossed) {
+        if (material) return CellVerdict::Keep;
+        // air near a level: only its lattice-spacing tets are needed (the
+        // stars of the vertices warping may move)
+        if (near) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
+        return CellVerdict::Drop;
+    }
+    if (t.finest() || !(tol > 0)) return CellVerdict::Refine;
+    // accurate enough to stay coarse? every lattice point inside the tet
+    const Vec3 P[4] = {Vec3{double(t.v[0][0]), double(t.v[0][1]), double(t.v[0][2])},
+                       Vec3{double(t.v[1][0]), double(t.v[1][1]), double(t.v[1][2])},
+                       Vec3{double(t.v[2][0]), double(t.v[2][1]), double(t.v[2][2])},
+                       Vec3{double(t.v[3][0]), double(t.v[3][1]), double(t.v[3][2])}};
+    const double vol = signed_volume(P[0], P[1], P[2], P[3]);
+    std::size_t corner[4];
+    for (int i = 0; i < 4; ++i) corner[i] = g_.index(t.v[i][0], t.v[i][1], t.v[i][2]);
+    for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i) {
+                const Vec3 p{double(i), double(j), double(k)};
+                double b[4];
+                b[0] = signed_volume(p, P[1], P[2], P[3]) / vol;
+                b[1] = signed_volume(P[0], p, P[2], P[3]) / vol;
+                b[2] = signed_volume(P[0], P[1], p, P[3]) / vol;
+                b[3] = 1 - b[0] - b[1] - b[2];
+                if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9 || b[3] < -1e-9) continue;
+                const std::size_t at = g_.index(i, j, k);
+                for (int c = 0; c < ncross; ++c) {
+                    const int w = crossing_volumes[c];
+                    const float* f = vols_[w].samples;
+                    double interp = b[0] * f[corner[0]] + b[1] * f[corner[1]] + b[2] * f[corner[2]] + b[3] * f[corner[3]];
+                    if (std::abs(interp - f[at]) > tol) return CellVerdict::Refine;
+                }
+            }
+    return CellVerdict::Keep;
+}
+
+void Mesher::generate_adaptive_tets() {
+    GradedLatticeOptions go;
+    go.coarsest_level = opt_.adaptive_levels;
+    GradedLatticeStats gs;
+    std::vector<Tet> tets = graded_lattice_tets(
+        g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
+    // chunks of consecutive tets (the generator's order is deterministic)
+    const std::size_t per = 1 << 15;
+    chunks_.assign(std::max<std::size_t>(1, (tets.size() + per - 1) / per), TetChunk{});
+    tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+        std::size_t a = c * per, b = std::min(tets.size(), a + per);
+        TetChunk& ch = chunks_[c];
+        ch.tets.reserve((b - a) + (b - a) / 4);
+        ch.tag.reserve((b - a) + (b - a) / 4);
+        ch.tets.assign(tets.begin() + static_cast<std::ptrdiff_t>(a), tets.begin() + static_cast<std::ptrdiff_t>(b));
+        ch.tag.assign(b - a, -1);
+    });
+    st_.lattice_tets = tets.size();
 }
 
 template <class Make>
@@ -303,6 +423,8 @@ void Mesher::cut_level(int w, double level) {
             }
         cls_[v] = c;
     });
+    if (opt_.warp > 0) warp_level(w, level);
+    nv = num_vertices();
     std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
     int32_t first = nv;
     add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
@@ -322,6 +444,50 @@ void Mesher::cut_level(int w, double level) {
     });
     detail::cut_chunks(chunks_, cls_.data(), keys, first, progress_.get());
     ++st_.levels_cut;
+}
+
+void Mesher::warp_level(int w, double level) {
+    detail::WarpAccess acc;
+    acc.warpable_below = G_;
+    acc.position = [&](int32_t v) { return position(v); };
+    acc.value = [&](int32_t v) { return value(v, w); };
+    acc.add_vertex = [&](int32_t a, int32_t b, double t) {
+        if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
+            throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
+        Vec3 pa = position(a), pb = position(b);
+        std::size_t base = nval_.size();
+        nval_.resize(base + nvol_);
+        for (int u = 0; u < nvol_; ++u) {
+            double xa = value(a, u), xb = value(b, u);
+            nval_[base + u] = xa + (xb - xa) * t;
+        }
+        nval_[base + w] = level;
+        npos_.push_back(pa + (pb - pa) * t);
+        return num_vertices() - 1;
+    };
+    acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) {
+        for (int u = 0; u < nvol_; ++u) {
+            const double xa = value(a, u), x = xa + (value(b, u) - xa) * t;
+            // same strict side of every other bound before and after (a
+            // vertex "on" a bound, within eps, stays where it is: the cut
+            // at that bound passed through it)
+            const double e = vols_[u].eps;
+            auto side = [&](double y, double l) { return y < l - e ? -1 : (y > l + e ? 1 : 0); };
+            for (double l : vols_[u].bounds) {
+                if (u == w && l == level) continue;
+                const int s0 = side(xa, l);
+                if (s0 == 0 || s0 != side(x, l)) return false;
+            }
+        }
+        return true;
+    };
+    detail::WarpStats ws = detail::warp_to_level(chunks_, cls_, level, opt_.warp, acc);
+    st_.warp_candidates += ws.candidates;
+    st_.warped += ws.warped;
+    st_.warp_refused_pinch += ws.refused_pinch;
+    st_.warp_refused_inversion += ws.refused_inversion;
+    st_.warp_refused_incomplete += ws.refused_incomplete;
+    st_.warp_refused_other_level += ws.refused_other_level;
 }
 
 void Mesher::assign_tags() {
@@ -514,11 +680,16 @@ TetModel Mesher::run(LatticeStats* stats) {
     std::size_t nproc = 0;
     for (auto* r : range_by_tag_)
         if (r->substance.is_procedural()) nproc += 2;
-    const std::size_t nchunks =
-        static_cast<std::size_t>(g_.nz - 1) *
-        ((g_.ny - 1 + std::max(1, 4096 / (g_.nx - 1)) - 1) / std::max(1, 4096 / (g_.nx - 1)));
-    if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", nchunks * (2 + nlevels + nproc));
-    generate_lattice_tets();
+    if (opt_.adaptive) {
+        generate_adaptive_tets();
+        if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", chunks_.size() * (1 + nlevels + nproc));
+    } else {
+        const std::size_t nchunks =
+            static_cast<std::size_t>(g_.nz - 1) *
+            ((g_.ny - 1 + std::max(1, 4096 / (g_.nx - 1)) - 1) / std::max(1, 4096 / (g_.nx - 1)));
+        if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", nchunks * (2 + nlevels + nproc));
+        generate_lattice_tets();
+    }
     for (int w = 0; w < nvol_; ++w)
         for (double L : vols_[w].levels) cut_level(w, L);
     assign_tags();

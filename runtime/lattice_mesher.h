@@ -30,6 +30,24 @@ struct LatticeOptions {
     // function, a closed 2-manifold; the slivers it leaves are the mesh
     // improvement step's job (paper §4.4).
     double snap = 0;
+    // Warp lattice vertices whose nearest crossing of a level lies within
+    // this fraction of an edge onto the level before cutting it
+    // (runtime/lattice_warp.h: isosurface stuffing / lattice cleaving). The
+    // interface then passes through them instead of leaving a sliver, and
+    // it still interpolates the level set (O(h^2)). 0 = off; < 0.5.
+    double warp = 0.3;
+    // Adaptive background lattice (paper §4.4; runtime/graded_lattice.h):
+    // tets of lattice spacing only where a level crosses, coarser ones (up
+    // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
+    bool adaptive = false;
+    int adaptive_levels = 3;
+    // Where a level crosses a coarse tet, the tet may stay coarse if the
+    // linear interpolant of its vertices is within this distance (field
+    // units) of every sample inside it, for every volume crossing there;
+    // a layer's own LayerRange::accuracy (>= 0) overrides it for the levels
+    // bounding that layer. < 0: 0.05 h; 0: interfaces always at the
+    // lattice spacing.
+    double adaptive_accuracy = -1;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;
@@ -42,10 +60,13 @@ struct LatticeOptions {
 };
 
 struct LatticeStats {
-    std::size_t lattice_tets = 0;     // tets of the five-tet decomposition (non-air cells)
+    std::size_t lattice_tets = 0;     // background tets: five per non-air cell, or the adaptive lattice's
     std::size_t levels_cut = 0;       // level passes run
     std::size_t procedural_passes = 0;
     std::size_t crossing_vertices = 0;
+    std::size_t warp_candidates = 0, warped = 0;  // lattice vertices near a level / moved onto it
+    std::size_t warp_refused_pinch = 0, warp_refused_inversion = 0, warp_refused_incomplete = 0;
+    std::size_t warp_refused_other_level = 0;
     std::size_t peak_tets = 0;        // before dropping air
     double seconds = 0;
 };

@@ -33,11 +33,17 @@ struct LayerSpec {
     Substance substance;
     double thickness = 1.0;
     bool fill = false;  // interior only: takes the rest of the inside
+    // How far (distance units) the adaptive mesher may let this layer's
+    // boundaries stray from the sampled level sets where it keeps coarse
+    // tets across them; 0 = always at the lattice spacing; < 0 = the
+    // mesher's default.
+    double accuracy = -1;
 };
 
 struct LayerRange {
     double lo, hi;  // field values, lo < hi; may be +-inf
     Substance substance;
+    double accuracy = -1;  // from LayerSpec
 };
 
 struct LayeredVolume {

@@ -121,7 +121,10 @@ TEST(TetgenMesher, EmptyModelIsAnError) {
 }
 
 TEST(SurfaceRemesh, RaisesTheSmallestAngleAndStaysNearTheSurface) {
-    const TetModel lattice = mesh_lattice(nested_layers(12), table({"a", "b", "c"}), quiet_lattice());
+    // the hard case: cut surfaces without warping, full of needles
+    LatticeOptions lo = quiet_lattice();
+    lo.warp = 0;
+    const TetModel lattice = mesh_lattice(nested_layers(12), table({"a", "b", "c"}), lo);
     const double h = 2.2 / 12;
     // the outer boundary only: one closed surface near the unit sphere
     SurfaceMesh b = lattice.boundary_surface();

@@ -1,0 +1,68 @@
+// Warping lattice vertices onto a level before it is cut (internal to the
+// lattice mesher). A cut that passes close to a lattice vertex leaves a
+// sliver next to it; isosurface stuffing (Labelle & Shewchuk, "Isosurface
+// stuffing: fast tetrahedral meshes with good dihedral angles", SIGGRAPH
+// 2007) and lattice cleaving (Bronson, Levine & Whitaker, "Lattice
+// cleaving: conforming tetrahedral meshes of multimaterial domains with
+// bounded quality", IMR 2012) instead move ("warp") such a vertex onto the
+// nearest crossing of its edges, so the interface passes through it and the
+// remaining crossings all lie at least `alpha` of an edge from the lattice
+// vertices. The interface still interpolates points of the (piecewise
+// linear) level set, so it stays O(h^2) accurate.
+//
+// A warp is refused where it would
+//  * pinch the level set: after the warp the vertex is on the level, and the
+//    interface near it is the cone over the level curves of its link; it is
+//    a disk only if the link's vertices below and above the level each form
+//    one connected set. Neighbours already on the level (warped earlier) are
+//    tested both ways (counted below, then above), which also rules out an
+//    edge of the level set around which the sides alternate. Warped
+//    neighbours are re-tested with the new vertex on the level;
+//  * leave a tet with all four vertices on the level (it would belong to
+//    neither side);
+//  * carry the vertex across another level (keeps_other_levels);
+//  * invert a tet of the vertex's star (the star after earlier cuts need not
+//    be convex);
+//  * touch an incomplete star (lattice boundary, dropped air cells), whose
+//    link is not a sphere.
+// Only lattice vertices are warped (crossing vertices of earlier levels lie
+// on an interface already), each at most once. Candidates are taken in the
+// order of their distance to the level (fraction of the edge, then id), so
+// the result does not depend on the thread count.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "runtime/tet_cutting.h"
+#include "runtime/vec3.h"
+
+namespace strata::detail {
+
+struct WarpAccess {
+    int32_t warpable_below = 0;                        // ids below this are lattice vertices
+    std::function<Vec3(int32_t)> position;             // any vertex
+    std::function<double(int32_t)> value;              // the level's volume, any vertex
+    // Appends the vertex at position(v) + t (position(u) - position(v)),
+    // values interpolated along the edge and the level's volume exactly at
+    // the level; returns its id.
+    std::function<int32_t(int32_t v, int32_t u, double t)> add_vertex;
+    // False if moving v to that point would take it across another level
+    // (of any volume): that would change the topology of the other level
+    // set (a thin layer's vertex jumping over its other boundary).
+    std::function<bool(int32_t v, int32_t u, double t)> keeps_other_levels;
+};
+
+struct WarpStats {
+    std::size_t candidates = 0, warped = 0;
+    std::size_t refused_pinch = 0, refused_inversion = 0, refused_incomplete = 0, refused_other_level = 0;
+};
+
+// Warps vertices whose nearest crossing of `level` lies within `alpha` of
+// an edge (0 < alpha < 0.5); the tets of a warped vertex's star are
+// rewritten to the new vertex, whose class becomes 0 (cls grows with the
+// new vertices).
+WarpStats warp_to_level(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double level, double alpha,
+                        const WarpAccess& access);
+
+}  // namespace strata::detail

@@ -1,0 +1,156 @@
+// Warping lattice vertices onto levels (runtime/lattice_warp.h) and the
+// adaptive background lattice (LatticeOptions::adaptive): angles, conformity,
+// volumes against analytic spheres, interface distance, determinism.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "runtime/lattice_mesher.h"
+#include "runtime/model_check.h"
+#include "runtime/tet_quality.h"
+#include "tet_test_util.h"
+
+namespace strata::test {
+namespace {
+
+const double kWant[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
+
+double worst_volume_error(const TetModel& m) {
+    auto v = material_volumes(m);
+    double e = 0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v[i] - kWant[i]) / kWant[i]);
+    return e;
+}
+
+// Largest distance from an interface vertex to its analytic sphere.
+double worst_interface_distance(const TetModel& m) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        double r = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
+        for (const Vec3& p : s.mesh.positions) worst = std::max(worst, std::abs(length(p) - r));
+    }
+    return worst;
+}
+
+double min_dihedral(const TetModel& m) { return measure_quality(m).min_dihedral_deg; }
+
+TEST(LatticeWarp, RemovesTheSliversOfNestedSpheres) {
+    const SampledScene s = nested_layers(32);
+    const double h = s.grid.h;
+    LatticeOptions plain = quiet_lattice(), warped = quiet_lattice();
+    plain.warp = 0;
+    warped.warp = 0.3;
+    LatticeStats st;
+    const TetModel a = mesh_lattice(s, table({"crust", "mantle", "core"}), plain);
+    const TetModel b = mesh_lattice(s, table({"crust", "mantle", "core"}), warped, &st);
+    EXPECT_EQ(conformity_problems(b), "");
+    EXPECT_GT(st.warped, 1000u);
+    // plain cutting leaves slivers; warping bounds the angles
+    EXPECT_LT(min_dihedral(a), 2.0);
+    EXPECT_GT(count_tets_below_dihedral(a, 10), 1000u);
+    EXPECT_GE(min_dihedral(b), 12.0);
+    EXPECT_LE(measure_quality(b).max_dihedral_deg, 162.0);
+    EXPECT_EQ(count_tets_below_dihedral(b, 10), 0u);
+    EXPECT_LT(b.num_tets(), a.num_tets());
+    // the interfaces still interpolate the level sets: volumes and distances
+    // stay at the accuracy of the plain cut (O(h^2))
+    EXPECT_LT(worst_volume_error(b), 0.015);
+    EXPECT_LT(worst_volume_error(b), worst_volume_error(a) + 0.003);
+    EXPECT_LT(worst_interface_distance(b), 0.1 * h);
+}
+
+TEST(LatticeWarp, SameModelForAnyThreadCount) {
+    const SampledScene s = nested_precedence(20);
+    TetModel one, two;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        one = mesh_lattice(s, table({"crust", "mantle", "core"}), quiet_lattice());
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        two = mesh_lattice(s, table({"crust", "mantle", "core"}), quiet_lattice());
+    }
+    ASSERT_EQ(one.tets, two.tets);
+    ASSERT_EQ(one.positions.size(), two.positions.size());
+    for (std::size_t i = 0; i < one.positions.size(); ++i) EXPECT_EQ(one.positions[i], two.positions[i]);
+}
+
+TEST(LatticeWarp, PrecedenceJunctionsStayConforming) {
+    // three volumes in precedence: each lower volume's cut stops at the
+    // claimed region, so interfaces meet there
+    const SampledScene s = nested_precedence(24);
+    LatticeStats st;
+    const TetModel m = mesh_lattice(s, table({"crust", "mantle", "core"}), quiet_lattice(), &st);
+    EXPECT_EQ(conformity_problems(m), "");
+    for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(conformity_problems(m, [&](int t) { return m.tet_material[t] == k; }), "") << "material " << k;
+    EXPECT_GT(st.warped, 0u);
+    EXPECT_LT(worst_volume_error(m), 0.02);
+    EXPECT_EQ(count_tets_below_dihedral(m, 5), 0u);
+}
+
+TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
+    const SampledScene s = nested_layers(48);
+    const double h = s.grid.h;
+    LatticeOptions uniform = quiet_lattice(), adaptive = quiet_lattice();
+    adaptive.adaptive = true;
+    adaptive.adaptive_accuracy = 0;  // every crossed tet at the lattice spacing
+    LatticeStats su, sa;
+    const TetModel u = mesh_lattice(s, table({"crust", "mantle", "core"}), uniform, &su);
+    const TetModel a = mesh_lattice(s, table({"crust", "mantle", "core"}), adaptive, &sa);
+    EXPECT_EQ(conformity_problems(a), "");
+    EXPECT_LT(a.num_tets(), u.num_tets() * 9 / 10);
+    EXPECT_LT(worst_volume_error(a), 0.01);
+    EXPECT_LT(worst_interface_distance(a), 0.1 * h);
+    // Kuhn tets (45..120 degrees) cut after warping: a little below the
+    // five-tet lattice's bound
+    EXPECT_GE(min_dihedral(a), 9.0);
+    EXPECT_EQ(count_tets_below_dihedral(a, 5), 0u);
+}
+
+TEST(AdaptiveLattice, AccuracyCoarsensInterfacesAndALayerCanKeepItsOwnFine) {
+    SampledScene s = nested_layers(48);
+    const double h = s.grid.h;
+    LatticeOptions o = quiet_lattice();
+    o.adaptive = true;
+    o.adaptive_accuracy = 0.05 * h;
+    const TetModel coarse = mesh_lattice(s, table({"crust", "mantle", "core"}), o);
+    // the core (inside r = 0.5) demands accuracy 0: its boundary stays fine
+    s.volumes[0].ranges[0].accuracy = 0;
+    const TetModel fine_core = mesh_lattice(s, table({"crust", "mantle", "core"}), o);
+    EXPECT_EQ(conformity_problems(coarse), "");
+    EXPECT_EQ(conformity_problems(fine_core), "");
+    auto triangles = [](const TetModel& m, MaterialId a, MaterialId b) {
+        std::size_t n = 0;
+        for (const InterfaceSurface& is : m.interface_surfaces())
+            if ((is.a == a && is.b == b) || (is.a == b && is.b == a)) n += is.mesh.triangles.size();
+        return static_cast<double>(n);
+    };
+    // the core's boundary at the lattice spacing has many more triangles;
+    // the crust/mantle interface keeps its coarse ones
+    EXPECT_GT(triangles(fine_core, 1, 2), 2.0 * triangles(coarse, 1, 2));
+    EXPECT_NEAR(triangles(fine_core, 0, 1) / triangles(coarse, 0, 1), 1.0, 0.1);
+    EXPECT_GT(fine_core.num_tets(), coarse.num_tets());
+    EXPECT_LT(worst_volume_error(coarse), 0.02);
+}
+
+TEST(AdaptiveLattice, SameModelForAnyThreadCount) {
+    const SampledScene s = nested_layers(24);
+    LatticeOptions o = quiet_lattice();
+    o.adaptive = true;
+    TetModel one, two;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        one = mesh_lattice(s, table({"crust", "mantle", "core"}), o);
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        two = mesh_lattice(s, table({"crust", "mantle", "core"}), o);
+    }
+    EXPECT_EQ(one.tets, two.tets);
+    EXPECT_EQ(one.positions, two.positions);
+}
+
+}  // namespace
+}  // namespace strata::test
