@@ -118,7 +118,10 @@ std::vector<BuiltinSpec> build_table() {
                               interior ? "thickness in distance units, or fill for the rest of the interior"
                                        : "thickness in distance units")),
                           opt("velocity", Type::Velocity,
-                              "sugar: a velocity for this layer and the ones after it (desugared into nested volumes)")}));
+                              "sugar: a velocity for this layer and the ones after it (desugared into nested volumes)"),
+                          non_negative(opt("accuracy", F,
+                              "mesher = adaptive: how far this layer's boundaries may stray from the level sets "
+                              "where tets stay coarse (distance units); 0 keeps them at the lattice spacing"))}));
     }
 
     // --- distance fields -----------------------------------------------------
@@ -223,8 +226,12 @@ std::vector<BuiltinSpec> build_table() {
                       req("layers", Type::Layers, "the layers, interior and exterior, from the surface out"),
                       bounded(opt("resolution", I, "grid cells along the longest side (overrides --resolution)"), 1, kInf),
                       bounded(opt("tets", I, "target number of tetrahedra"), 1, kInf),
-                      choice(opt("mesher", S, "tetrahedral mesher: lattice (paper §4.3) or tetgen (TetGen on the lattice's interfaces)"),
-                             {"lattice", "tetgen"})}));
+                      choice(opt("mesher", S, "tetrahedral mesher: lattice (paper §4.3, uniform), adaptive (graded lattice, "
+                                                 "coarse away from interfaces, paper §4.4) or tetgen (TetGen on the lattice's interfaces)"),
+                             {"lattice", "adaptive", "tetgen"}),
+                      non_negative(opt("accuracy", F,
+                          "mesher = adaptive: how far interfaces may stray from the level sets where tets stay coarse "
+                          "(distance units; default 0.05 of the lattice spacing; a layer's own accuracy wins)"))}));
     t.push_back(make("precedence", Type::Volume, Category::Volume,
                      "volumes combined in order: each fills only space the earlier ones left empty",
                      {variadic("volume", Type::Volume, 2, "the volumes, highest precedence first")}));

@@ -76,7 +76,7 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [--improve] [--tets N] [--mesher lattice|tetgen]\n"
+    "                  [--no-native] [--improve] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
     "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
     "Evaluates the scripts, builds the volumetric model, applies the operations\n"
@@ -94,7 +94,7 @@ const char* kRunHelp =
     "  --no-native          do not compile the script's C++ functions\n"
     "  --improve            improve the tets' shape after meshing (flips, collapses, smoothing)\n"
     "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
-    "  --mesher NAME        lattice (default) or tetgen, unless a volume sets mesher\n"
+    "  --mesher NAME        lattice (default), adaptive or tetgen, unless a volume sets mesher\n"
     "  -q, --quiet          errors only; -v, --verbose: progress and timings\n"
     "  --diagnostics=FORMAT text (default) or json\n";
 
@@ -402,9 +402,9 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (auto t = a.last("--tets")) run.tets = parse_count("--tets", *t, 1);
     run.improve = a.has("--improve");
     if (auto m = a.last("--mesher")) {
-        if (*m != "lattice" && *m != "tetgen") {
-            std::string close = lang::closest_match(*m, {"lattice", "tetgen"});
-            throw UsageError{"--mesher: unknown mesher '" + *m + "'; use lattice or tetgen",
+        if (*m != "lattice" && *m != "adaptive" && *m != "tetgen") {
+            std::string close = lang::closest_match(*m, {"lattice", "adaptive", "tetgen"});
+            throw UsageError{"--mesher: unknown mesher '" + *m + "'; use lattice, adaptive or tetgen",
                              close.empty() ? "" : "did you mean '" + close + "'?"};
         }
         run.mesher = *m;

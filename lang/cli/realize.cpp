@@ -56,6 +56,8 @@ public:
 private:
     std::vector<LayeredVolume> volume_node(const Node& node);
     LayerSpec layer(const DValue& value, bool* interior);
+    std::string named_mesher(const Node& node) const;
+    std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name);
 
     const lang::Program& program_;
@@ -78,6 +80,7 @@ LayerSpec Realizer::layer(const DValue& value, bool* interior) {
     } else if (thickness) {
         spec.thickness = thickness->as_number();
     }
+    if (const DValue* a = node.arg("accuracy")) spec.accuracy = a->as_number();
     return spec;
 }
 
@@ -114,9 +117,11 @@ std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
     } else {
         volume.field = binder_.field(df, node);
     }
+    const DValue* accuracy = node.arg("accuracy");
     for (const DValue& item : std::get<lang::DList>(node.arg("layers")->data)) {
         bool interior = false;
         LayerSpec spec = layer(item, &interior);
+        if (accuracy && spec.accuracy < 0) spec.accuracy = accuracy->as_number();
         (interior ? volume.interior : volume.exterior).push_back(std::move(spec));
     }
     if (const DValue* r = node.arg("resolution")) volume.resolution = static_cast<int>(r->as_number());
@@ -137,11 +142,32 @@ std::vector<LayeredVolume> Realizer::volumes(const DValue& value) {
 // Paper §4.4 after the lattice: TetGen on its interfaces, or improvement and
 // simplification toward a tet count. A volume's own tets/mesher win over the
 // command line's.
+// The mesher of a volume: its own, or (precedence) the first of its volumes
+// that names one, else --mesher, else lattice.
+std::string Realizer::named_mesher(const Node& node) const {
+    if (const DValue* m = node.arg("mesher")) return std::get<std::string>(m->data);
+    if (node.builtin == "precedence")
+        for (int i = 1;; ++i) {
+            const DValue* v = node.arg("volume_" + std::to_string(i));
+            if (!v) break;
+            if (const Node* n = as_node(*v)) {
+                std::string m = named_mesher(*n);
+                if (!m.empty()) return m;
+            }
+        }
+    return "";
+}
+
+std::string Realizer::mesher_of(const Node& node) const {
+    std::string m = named_mesher(node);
+    if (!m.empty()) return m;
+    return options_.mesher.empty() ? "lattice" : options_.mesher;
+}
+
 void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name) {
     std::size_t target = options_.tets;
     if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
-    std::string mesher = options_.mesher.empty() ? "lattice" : options_.mesher;
-    if (const DValue* m = node.arg("mesher")) mesher = std::get<std::string>(m->data);
+    const std::string mesher = mesher_of(node);
     if (mesher == "tetgen") {
         TetgenOptions o;
         o.target_tets = target;
@@ -176,6 +202,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
+        lattice.adaptive = mesher_of(node) == "adaptive";
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
         finish_mesh(model, node, name);

@@ -234,7 +234,7 @@ TEST(Cli, Doc) {
     auto one = run_strata("doc interior_layer");
     EXPECT_EQ(one.exit_code, 0);
     EXPECT_EQ(one.out.rfind(
-                  "interior_layer { material: substance, thickness: thickness = 1.0, velocity: velocity (optional) }\n",
+                  "interior_layer { material: substance, thickness: thickness = 1.0, velocity: velocity (optional), accuracy: float (optional) }\n",
                   0),
               0u);
     auto typo = run_strata("doc intrior_layer");

@@ -295,7 +295,7 @@ TEST(RealizeMeshers, UnknownMesherIsAUsageError) {
     auto r = run_strata("run s.vol -o s.vtu --mesher tetgn", dir);
     EXPECT_EQ(r.exit_code, 64);
     EXPECT_EQ(r.err,
-              "strata: error: --mesher: unknown mesher 'tetgn'; use lattice or tetgen\n"
+              "strata: error: --mesher: unknown mesher 'tetgn'; use lattice, adaptive or tetgen\n"
               "strata: note: did you mean 'tetgen'?\n"
               "Try 'strata run --help'.\n");
 }

@@ -125,7 +125,7 @@ TEST(Builtins, ToolsHaveThePapersDefaults) {
 
 TEST(Builtins, SignatureText) {
     EXPECT_EQ(signature(*find_builtin("interior_layer")),
-              "interior_layer { material: substance, thickness: thickness = 1.0, velocity: velocity (optional) }");
+              "interior_layer { material: substance, thickness: thickness = 1.0, velocity: velocity (optional), accuracy: float (optional) }");
     EXPECT_EQ(signature(*find_builtin("precedence")), "precedence { volume_1 ... volume_N: volume (N >= 2) }");
     EXPECT_EQ(signature(*find_builtin("convex_hull")), "convex_hull { file: file, velocity: velocity = 1.0 }");
 }
