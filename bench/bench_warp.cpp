@@ -19,6 +19,7 @@
 
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
+#include "runtime/mesh_improve.h"
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
 #include "runtime/model_check.h"
@@ -49,6 +50,7 @@ using Errors = std::function<std::pair<double, double>(const TetModel&)>;
 struct Config {
     std::string label;
     LatticeOptions options;
+    double repair_deg = 0;  // then improve_mesh in repair mode
 };
 
 std::vector<Config> configs(const std::vector<double>& alphas, double h) {
@@ -60,6 +62,14 @@ std::vector<Config> configs(const std::vector<double>& alphas, double h) {
         char b[64];
         std::snprintf(b, sizeof b, "warp %.2f", a);
         out.push_back({b, lo});
+    }
+    {
+        LatticeOptions lo;
+        lo.progress = false;
+        out.push_back({"warp+repair 12", lo, 12.0});
+        lo.adaptive = true;
+        lo.adaptive_accuracy = 0.02 * h;
+        out.push_back({"adapt.02+rep12", lo, 12.0});
     }
     for (double acc : {0.0, 0.02, 0.05, 0.1}) {
         LatticeOptions lo;
@@ -82,6 +92,13 @@ void run(const char* name, const SampledScene& ss, const MaterialTable& mt, cons
         LatticeStats st;
         auto t0 = std::chrono::steady_clock::now();
         TetModel m = mesh_lattice(ss, mt, lo, &st);
+        if (cfg.repair_deg > 0) {
+            ImproveOptions io;
+            io.progress = false;
+            io.repair_below_dihedral_deg = cfg.repair_deg;
+            io.length_scale = ss.grid.h;
+            improve_mesh(m, io);
+        }
         double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (base == 0) base = s, base_tets = m.tets.size();
         QualityStats q = measure_quality(m);

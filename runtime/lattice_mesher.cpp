@@ -148,6 +148,11 @@ private:
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
     void cut_level(int w, double level);
     void warp_level(int w, double level);
+    void count_warps(const detail::WarpStats& ws);
+    template <class Locate>
+    void warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
+                         std::vector<std::pair<int32_t, int32_t>>& pairs);
+    bool keeps_levels(int32_t a, int32_t b, double t, int w, double level) const;
     void assign_tags();
     void procedural_group(int tag);
     TetModel assemble();
@@ -450,7 +455,10 @@ void Mesher::warp_level(int w, double level) {
     detail::WarpAccess acc;
     acc.warpable_below = G_;
     acc.position = [&](int32_t v) { return position(v); };
-    acc.value = [&](int32_t v) { return value(v, w); };
+    acc.crossing = [&](int32_t a, int32_t b) {
+        const double va = value(a, w);
+        return (level - va) / (value(b, w) - va);
+    };
     acc.add_vertex = [&](int32_t a, int32_t b, double t) {
         if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
             throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
@@ -465,7 +473,66 @@ void Mesher::warp_level(int w, double level) {
         npos_.push_back(pa + (pb - pa) * t);
         return num_vertices() - 1;
     };
-    acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) {
+    acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
+    detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
+    count_warps(ws);
+}
+
+// Warping before a procedural cut (material m against the rest): the
+// crossings are located by bisection first, lattice vertices within
+// LatticeOptions::warp of one move onto it and become boundary vertices
+// between m and the material beyond (fmat / pairs grow with them).
+template <class Locate>
+void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
+                             std::vector<std::pair<int32_t, int32_t>>& pairs) {
+    std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
+    std::vector<double> frac(keys.size());
+    std::vector<int32_t> other(keys.size());
+    tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t r) {
+        frac[r] = locate(detail::key_lo(keys[r]), detail::key_hi(keys[r]), &other[r]);
+    });
+    auto find = [&](int32_t a, int32_t b) {
+        auto it = std::lower_bound(keys.begin(), keys.end(), detail::edge_key(a, b));
+        return static_cast<std::size_t>(it - keys.begin());
+    };
+    detail::WarpAccess acc;
+    acc.warpable_below = G_;
+    acc.position = [&](int32_t v) { return position(v); };
+    acc.crossing = [&](int32_t a, int32_t b) {
+        const std::size_t r = find(a, b);
+        return a < b ? frac[r] : 1.0 - frac[r];
+    };
+    acc.add_vertex = [&](int32_t a, int32_t b, double t) {
+        if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
+            throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
+        Vec3 pa = position(a), pb = position(b);
+        std::size_t base = nval_.size();
+        nval_.resize(base + nvol_);
+        for (int u = 0; u < nvol_; ++u) {
+            double xa = value(a, u), xb = value(b, u);
+            nval_[base + u] = xa + (xb - xa) * t;
+        }
+        npos_.push_back(pa + (pb - pa) * t);
+        fmat.push_back(kCrossF);
+        pairs.push_back({m, other[find(a, b)]});
+        return num_vertices() - 1;
+    };
+    acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
+    count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
+}
+
+void Mesher::count_warps(const detail::WarpStats& ws) {
+    st_.warp_candidates += ws.candidates;
+    st_.warped += ws.warped;
+    st_.warp_refused_pinch += ws.refused_pinch;
+    st_.warp_refused_inversion += ws.refused_inversion;
+    st_.warp_refused_incomplete += ws.refused_incomplete;
+    st_.warp_refused_other_level += ws.refused_other_level;
+}
+
+// Moving vertex a to a + t (b - a) keeps it on the same side of every range
+// bound of every volume (but level `level` of volume w, the one it warps to).
+bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) const {
         for (int u = 0; u < nvol_; ++u) {
             const double xa = value(a, u), x = xa + (value(b, u) - xa) * t;
             // same strict side of every other bound before and after (a
@@ -480,14 +547,6 @@ void Mesher::warp_level(int w, double level) {
             }
         }
         return true;
-    };
-    detail::WarpStats ws = detail::warp_to_level(chunks_, cls_, level, opt_.warp, acc);
-    st_.warp_candidates += ws.candidates;
-    st_.warped += ws.warped;
-    st_.warp_refused_pinch += ws.refused_pinch;
-    st_.warp_refused_inversion += ws.refused_inversion;
-    st_.warp_refused_incomplete += ws.refused_incomplete;
-    st_.warp_refused_other_level += ws.refused_other_level;
 }
 
 void Mesher::assign_tags() {
@@ -549,11 +608,9 @@ void Mesher::procedural_group(int tag) {
                 cls_[v] = (pr.first == m || pr.second == m) ? 0 : 1;
             } else cls_[v] = (f == m) ? -1 : 1;
         });
-        std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
-        std::vector<std::pair<int32_t, int32_t>> new_pairs(keys.size());
-        std::size_t base = npos_.size();
-        add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
-            int32_t a = detail::key_lo(key), b = detail::key_hi(key);
+        // The crossing on edge (a, b) by bisection of the function: the
+        // fraction from a, and the material on the far side of m.
+        auto locate = [&](int32_t a, int32_t b, int32_t* other_out) {
             bool a_is_m = cls_[a] < 0;
             Vec3 pm = position(a_is_m ? a : b), po = position(a_is_m ? b : a);
             double lo = 0, hi = 1;
@@ -565,7 +622,18 @@ void Mesher::procedural_group(int tag) {
             double tm = std::clamp(0.5 * (lo + hi), opt_.procedural_margin, 1.0 - opt_.procedural_margin);
             int32_t other = F(pm + (po - pm) * hi);
             if (other == m) other = fmat[a_is_m ? b : a];
-            double t = a_is_m ? tm : 1.0 - tm;  // from a to b
+            *other_out = other;
+            return a_is_m ? tm : 1.0 - tm;  // from a to b
+        };
+        if (opt_.warp > 0) warp_procedural(m, locate, fmat, pairs);
+        nv = num_vertices();
+        std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
+        std::vector<std::pair<int32_t, int32_t>> new_pairs(keys.size());
+        std::size_t base = npos_.size();
+        add_vertices(keys, [&](uint64_t key, Vec3& p, double* vals) {
+            int32_t a = detail::key_lo(key), b = detail::key_hi(key);
+            int32_t other = 0;
+            const double t = locate(a, b, &other);
             Vec3 pa = position(a), pb = position(b);
             p = pa + (pb - pa) * t;
             for (int u = 0; u < nvol_; ++u) {

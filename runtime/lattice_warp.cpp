@@ -37,8 +37,8 @@ struct Components {
 
 class Warper {
 public:
-    Warper(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double level, double alpha, const WarpAccess& acc)
-        : chunks_(chunks), cls_(cls), level_(level), alpha_(alpha), acc_(acc) {}
+    Warper(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double alpha, const WarpAccess& acc)
+        : chunks_(chunks), cls_(cls), alpha_(alpha), acc_(acc) {}
 
     WarpStats run() {
         find_candidates();
@@ -71,8 +71,7 @@ private:
                     int32_t a = t[e[0]], b = t[e[1]];
                     if (cls_[a] * cls_[b] >= 0) continue;
                     if (a >= acc_.warpable_below && b >= acc_.warpable_below) continue;
-                    double va = acc_.value(a), vb = acc_.value(b);
-                    double ta = (level_ - va) / (vb - va);
+                    double ta = acc_.crossing(a, b);
                     if (a < acc_.warpable_below && ta < alpha_) out.push_back({a, static_cast<float>(ta), b});
                     if (b < acc_.warpable_below && 1 - ta < alpha_) out.push_back({b, static_cast<float>(1 - ta), a});
                 }
@@ -194,12 +193,12 @@ private:
         const int32_t v = cur_[c];
         if (cls_[v] == 0) return;
         // the nearest crossing now (neighbours may have been warped)
-        double va = acc_.value(v), best = alpha_;
+        double best = alpha_;
         int32_t target = -1;
         for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
             for (int32_t u : tet(star_[s])) {
                 if (cls_[u] != -cls_[v]) continue;
-                double t = (level_ - va) / (acc_.value(u) - va);
+                double t = acc_.crossing(v, u);
                 if (t < best || (t == best && target >= 0 && u < target)) best = t, target = u;
             }
         if (target < 0) return;
@@ -256,7 +255,7 @@ private:
 
     std::vector<TetChunk>& chunks_;
     std::vector<int8_t>& cls_;
-    double level_, alpha_;
+    double alpha_;
     const WarpAccess& acc_;
     std::vector<Candidate> cands_;  // sorted by vertex
     std::vector<StarRef> star_;
@@ -268,10 +267,9 @@ private:
 
 }  // namespace
 
-WarpStats warp_to_level(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double level, double alpha,
-                        const WarpAccess& access) {
+WarpStats warp_to_cut(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double alpha, const WarpAccess& access) {
     if (!(alpha > 0)) return {};
-    Warper w(chunks, cls, level, std::min(alpha, 0.49), access);
+    Warper w(chunks, cls, std::min(alpha, 0.49), access);
     return w.run();
 }
 

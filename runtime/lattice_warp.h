@@ -42,10 +42,12 @@ namespace strata::detail {
 struct WarpAccess {
     int32_t warpable_below = 0;                        // ids below this are lattice vertices
     std::function<Vec3(int32_t)> position;             // any vertex
-    std::function<double(int32_t)> value;              // the level's volume, any vertex
+    // Where the cut crosses edge (a, b) whose ends are on opposite sides:
+    // the fraction of the way from a to b (0..1).
+    std::function<double(int32_t a, int32_t b)> crossing;
     // Appends the vertex at position(v) + t (position(u) - position(v)),
-    // values interpolated along the edge and the level's volume exactly at
-    // the level; returns its id.
+    // on the cut (for a level: values interpolated along the edge, the
+    // level's volume exactly at the level); returns its id.
     std::function<int32_t(int32_t v, int32_t u, double t)> add_vertex;
     // False if moving v to that point would take it across another level
     // (of any volume): that would change the topology of the other level
@@ -58,11 +60,12 @@ struct WarpStats {
     std::size_t refused_pinch = 0, refused_inversion = 0, refused_incomplete = 0, refused_other_level = 0;
 };
 
-// Warps vertices whose nearest crossing of `level` lies within `alpha` of
+// Warps vertices whose nearest crossing of the cut lies within `alpha` of
 // an edge (0 < alpha < 0.5); the tets of a warped vertex's star are
 // rewritten to the new vertex, whose class becomes 0 (cls grows with the
 // new vertices).
-WarpStats warp_to_level(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double level, double alpha,
-                        const WarpAccess& access);
+// The same works for any cut given by vertex classes and edge crossings
+// (the procedural material boundaries).
+WarpStats warp_to_cut(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double alpha, const WarpAccess& access);
 
 }  // namespace strata::detail

@@ -181,6 +181,18 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
                          std::to_string(target) + ") without degrading interfaces further");
+    } else {
+        // The default: repair what warping left (tets under 12 or over 162
+        // degrees, near junctions and procedural boundaries); cheap, since
+        // only the bad tets are worked on.
+        ImproveOptions o;
+        o.progress = false;
+        o.repair_below_dihedral_deg = 12;
+        o.repair_above_dihedral_deg = 162;
+        ImproveStats stats = guarded(node.range, [&] { return improve_mesh(model, o); });
+        if (options_.verbosity > 1)
+            report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) + " tets outside 12..162 degrees -> " +
+                        std::to_string(stats.bad_after) + ", " + std::to_string(stats.seconds) + " s");
     }
 }
 
