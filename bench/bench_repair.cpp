@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,13 @@
 namespace {
 
 using namespace strata;
+
+// CPU seconds of the process (all threads): a load-independent companion to the wall times
+double cpu_now() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -137,16 +145,17 @@ int main(int argc, char** argv) {
             o.length_scale = h;
             o.repair_below_dihedral_deg = below;
             auto t1 = std::chrono::steady_clock::now();
+            const double c1 = cpu_now();
             ImproveStats st = improve_mesh(m, o);
-            const double secs = seconds_since(t1);
+            const double secs = seconds_since(t1), cpu = cpu_now() - c1;
             row(name, "+repair", measure(m, h), secs, lattice_secs, lattice_secs + secs);
             std::fprintf(stderr,
                          "  repair %s: bad %zu -> %zu, min dihedral %.2f -> %.2f, max %.1f -> %.1f; tries %zu, flips 23/32/22/44 %zu/%zu/%zu/%zu, "
-                         "removals %zu, collapses %zu, smooths %zu; setup %.3f s, write %.3f s, total %.3f s\n",
+                         "removals %zu, collapses %zu, smooths %zu; setup %.3f s, write %.3f s, total %.3f s (cpu %.3f s)\n",
                          name, st.bad_before, st.bad_after, st.min_dihedral_before, st.min_dihedral_after,
                          st.max_dihedral_before, st.max_dihedral_after, st.repair_tries, st.flips_23, st.flips_32,
                          st.flips_22, st.flips_44, st.edge_removals, st.collapses, st.smooths, st.setup_seconds,
-                         st.write_seconds, st.seconds);
+                         st.write_seconds, st.seconds, cpu);
             // a second repair of the repaired model: what is left costs only the setup
             auto t2 = std::chrono::steady_clock::now();
             ImproveStats st2 = improve_mesh(m, o);

@@ -23,7 +23,7 @@ bool dihedral_cosines(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d
     for (Vec3& x : n) {
         const double l = length(x);
         if (!(l > 0)) return false;
-        x = x / l;
+        x = x * (1.0 / l);
     }
     cmin = INFINITY, cmax = -INFINITY;
     for (int i = 0; i < 4; ++i)
@@ -48,11 +48,29 @@ void tet_dihedral_extremes(const Vec3& a, const Vec3& b, const Vec3& c, const Ve
     max_deg = std::acos(std::clamp(cmin, -1.0, 1.0)) * kDeg;
 }
 
+// acos to within 6.8e-5 radians (Abramowitz & Stegun 4.4.45), to tell
+// which of the score's two terms is the smaller one before paying for an
+// exact acos of that one only.
+double rough_acos(double x) {
+    const double ax = std::min(1.0, std::abs(x));
+    const double r = std::sqrt(1.0 - ax) * (1.5707288 + ax * (-0.2121144 + ax * (0.0742610 - 0.0187293 * ax)));
+    return x >= 0 ? r : M_PI - r;
+}
+
 double DihedralScore::score(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) const {
     if (!(signed_volume(a, b, c, d) > 0)) return 0.0;
     double cmin, cmax;
     if (!dihedral_cosines(a, b, c, d, cmin, cmax)) return 0.0;
-    return from_extremes(std::acos(std::clamp(cmax, -1.0, 1.0)) * kDeg, std::acos(std::clamp(cmin, -1.0, 1.0)) * kDeg);
+    cmin = std::clamp(cmin, -1.0, 1.0);
+    cmax = std::clamp(cmax, -1.0, 1.0);
+    // the same value as from_extremes(acos(cmax), acos(cmin)), exactly:
+    // the rough terms only pick which exact one is needed when they are far apart
+    const double k = below_deg / std::max(1e-9, 180.0 - above_deg);
+    const double small = rough_acos(cmax), large = k * (M_PI - rough_acos(cmin));
+    const double margin = 1e-4 * (1 + k);
+    if (small + margin < large) return std::max(0.0, std::acos(cmax) * kDeg);
+    if (large + margin < small) return std::max(0.0, k * (180.0 - std::acos(cmin) * kDeg));
+    return from_extremes(std::acos(cmax) * kDeg, std::acos(cmin) * kDeg);
 }
 
 double DihedralScore::from_extremes(double min_deg, double max_deg) const {

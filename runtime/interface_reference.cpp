@@ -50,8 +50,11 @@ void InterfaceReference::build(std::vector<int64_t> ids, Source source, const Ve
     h_ = h;
     reach_ = reach;
     tris_.clear();
+    balls_.clear();
     read_.clear();
     cells_.clear();
+    last_key_ = ~uint64_t(0);
+    last_cell_ = nullptr;
     bins_.resize(ids.size());
     std::vector<int> spans(ids.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ids.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -75,14 +78,21 @@ int32_t InterfaceReference::triangle(int64_t id) const {
     const int32_t i = static_cast<int32_t>(tris_.size());
     tris_.emplace_back();
     source_(id, tris_.back());
+    const Triangle& t = tris_.back();
+    const Vec3 c = (t.p[0] + t.p[1] + t.p[2]) / 3.0;
+    balls_.push_back({c, std::max({length(t.p[0] - c), length(t.p[1] - c), length(t.p[2] - c)})});
     read_.emplace(id, i);
     return i;
 }
 
 const std::vector<int32_t>& InterfaceReference::cell(int64_t i, int64_t j, int64_t k) const {
     const uint64_t key = cell_key(i, j, k);
+    if (key == last_key_) return *last_cell_;
     auto found = cells_.find(key);
-    if (found != cells_.end()) return found->second;
+    if (found != cells_.end()) {
+        last_key_ = key, last_cell_ = &found->second;  // (unordered_map nodes stay put)
+        return found->second;
+    }
     // every triangle whose grown box covers the cell has its low corner
     // within span_ cells below it on each axis
     std::vector<int32_t> list;
@@ -99,18 +109,26 @@ const std::vector<int32_t>& InterfaceReference::cell(int64_t i, int64_t j, int64
                 }
             }
     std::sort(list.begin(), list.end(), [&](int32_t a, int32_t b) { return tris_[a].rank < tris_[b].rank; });
-    return cells_.emplace(key, std::move(list)).first->second;
+    last_key_ = key;
+    last_cell_ = &cells_.emplace(key, std::move(list)).first->second;
+    return *last_cell_;
 }
 
-bool InterfaceReference::project(const Vec3& p, Label label, Vec3& out) const {
+bool InterfaceReference::project(Vec3 p, Label label, Vec3& out) const {
     if (bins_.empty()) return false;
     const Vec3 c = (p - origin_) / h_;
     const auto& list = cell(static_cast<int64_t>(std::floor(c.x)), static_cast<int64_t>(std::floor(c.y)),
                             static_cast<int64_t>(std::floor(c.z)));
+    // A triangle whose ball is farther than the best so far (or than
+    // reach: then the answer is "none" anyway) cannot win; the slack covers
+    // rounding, so the winner is the one the full scan would find.
+    const double slack = 1e-9 * h_;
     double best = INFINITY;
     for (int32_t id : list) {
         const Triangle& t = tris_[id];
         if (t.label != label) continue;
+        const double lower = length(p - balls_[id].c) - balls_[id].r;
+        if (lower > std::min(best, reach_) + slack) continue;
         Vec3 q = closest_on_triangle(p, t.p[0], t.p[1], t.p[2]).point;
         double d = length(q - p);
         if (d < best) best = d, out = q;

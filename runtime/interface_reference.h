@@ -59,7 +59,8 @@ public:
     // none lies within `reach`.
     double distance(const Vec3& p, Label label) const;
     // Closest point on the triangles of `label`; false if none within reach.
-    bool project(const Vec3& p, Label label, Vec3& out) const;
+    // (p by value: callers pass the same point as p and out.)
+    bool project(Vec3 p, Label label, Vec3& out) const;
     std::size_t size() const { return bins_.size(); }
     std::size_t cells_built() const { return cells_.size(); }
     std::size_t triangles_read() const { return tris_.size(); }
@@ -69,11 +70,18 @@ private:
     void cell_range(const Triangle& t, int32_t r[6]) const;
     const std::vector<int32_t>& cell(int64_t i, int64_t j, int64_t k) const;
     int32_t triangle(int64_t id) const;  // index into tris_, reading it on first use
+    struct Ball {
+        Vec3 c;
+        double r;
+    };
 
     Source source_;
     std::vector<std::pair<uint64_t, int64_t>> bins_;  // sorted (cell of the grown box's low corner, id)
     int span_ = 0;                                    // largest extent of a grown box, in cells
     mutable std::vector<Triangle> tris_;              // triangles read so far
+    mutable std::vector<Ball> balls_;                 // ... and a ball around each (skips far ones cheaply)
+    mutable uint64_t last_key_ = ~uint64_t(0);        // the last cell looked up (queries come in runs)
+    mutable const std::vector<int32_t>* last_cell_ = nullptr;
     mutable std::unordered_map<int64_t, int32_t> read_;  // id -> index in tris_
     mutable std::unordered_map<uint64_t, std::vector<int32_t>> cells_;
     Vec3 origin_;

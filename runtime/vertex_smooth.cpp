@@ -53,6 +53,11 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     const Vec3 old = pos[v];
     double before = INFINITY;
     for (int32_t t : star(v)) before = std::min(before, quality[t]);
+    // the star, worst first: a refused position is usually refused by one
+    // of the tets that were worst already, so it is found after a few
+    std::vector<int32_t> order = star(v);
+    std::sort(order.begin(), order.end(),
+              [&](int32_t a, int32_t b) { return quality[a] != quality[b] ? quality[a] < quality[b] : a < b; });
 
     // Evaluates v at p: the star's minimum quality, or -1 if p is refused.
     std::vector<std::pair<MaterialId, double>> delta;
@@ -60,7 +65,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         pos[v] = p;
         double after = INFINITY;
         delta.clear();
-        for (int32_t t : star(v)) {
+        for (int32_t t : order) {
             const double vol = volume(tets[t]);
             if (!(vol > vol_eps)) return -1.0;
             after = std::min(after, score(tets[t]));
@@ -134,8 +139,9 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         for (int iter = 0; iter < 3; ++iter) {
             pos[v] = cur;
             int32_t worst = star(v)[0];
+            double worst_q = quality_at(worst);
             for (int32_t t : star(v))
-                if (quality_at(t) < quality_at(worst)) worst = t;
+                if (const double q = quality_at(t); q < worst_q) worst = t, worst_q = q;
             const double eps = 1e-3 * h;
             Vec3 grad;
             for (int i = 0; i < 3; ++i) {
