@@ -402,6 +402,8 @@ CgalRun cgal_runner(std::function<int(const Vec3&)> label, const Grid& grid, con
                      s, s * fd, st.seeds, st.patches_seeded, st.seed_seconds, st.refine_seconds,
                      tbb::info::default_concurrency(), m.tets.size(), st.complex_facets, st.complex_facets_same_label, st.model_interface_triangles,
                      st.cells_outside_table, seconds_since(t0) - st.seed_seconds - st.refine_seconds);
+        ModelCheck c = check_model(m);
+        if (!c.conforming()) std::fprintf(stderr, "  CGAL s=%.4f: %s\n", s, c.summary().c_str());
         return m;
     };
 }
