@@ -1,29 +1,46 @@
-// Sliver repair (improve_mesh's repair mode) vs the lattice mesher and vs
-// the quality-only improve_mesh loop, on the same model in the same run.
+// Sliver repair (improve_mesh's repair mode, runtime/sliver_repair.h) vs the
+// lattice mesher and vs the quality-only improve_mesh loop, each model in
+// the same run.
 //
-//   bench_repair [cells] [snap...]
+//   bench_repair [cells] [armadillo_cells]
 //
-// Model: three nested spheres r = 1, 0.8, 0.5 (one volume, interior
-// layers), `cells` cells along [-1.1, 1.1] (default 40: ~300 k tets).
-// Lattices: the mesher's defaults (the stress case: many slivers), and
-// each `snap` given (default 0.1 0.2: snapping moves the interfaces through
-// lattice vertices near them, which removes most slivers, as warping does).
-// For each: the lattice's time and quality, then repair's (setup, total,
-// write-back), its ratio to the lattice time, and the end-to-end tets/s.
-// BENCH_REPAIR_IMPROVE=1 also runs the quality-only improve_mesh on the
-// default lattice (minutes at 40 cells).
+// Models (h = 2.2 / cells for the spheres):
+//  * spheres: r = 1, 0.8, 0.5 in one volume (interior layers), cut without
+//    warping (lattice warp 0: the stress case, many slivers) and with the
+//    mesher's default warping;
+//  * thin: the same with a crust of 0.05 (about one cell at 40 cells),
+//    warped: a layer too thin for warping everywhere;
+//  * lens: two spheres r = 0.6 at x = -+0.3 in precedence (material 0 over
+//    1): their interfaces meet along a circle, warped;
+//  * armadillo (if /work/shared/data is there): a skin of 3 % of its size
+//    over a core, `armadillo_cells` cells (default 48; 0 = skip), warped.
+// Rows: the lattice, + repair (dihedral 12..162), + improve (quality only;
+// BENCH_REPAIR_NO_IMPROVE=1 skips it: minutes at 40 cells). Columns: tets,
+// seconds of the step and its ratio to the lattice's, end-to-end tets/s
+// (sampling + lattice + step), dihedral range, tets under 10 degrees and
+// outside 12..162, mean radius ratio, conformity, the worst material
+// volume error (analytic for spheres and lens, against the lattice for the
+// armadillo) and the interfaces' largest distance to the true surfaces in
+// units of h (sampled: vertices, edge midpoints, centroids; armadillo:
+// exact mesh distance, every 7th triangle). Repair's setup, write-back and
+// CPU seconds (all threads) go to stderr.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
+#include "runtime/mesh_io.h"
+#include "runtime/mesh_sdf.h"
 #include "runtime/model_check.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
@@ -32,15 +49,16 @@ namespace {
 
 using namespace strata;
 
-// CPU seconds of the process (all threads): a load-independent companion to the wall times
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU seconds of the process, all threads (a companion to the wall times
+// on a shared machine)
 double cpu_now() {
     timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 Substance mat(MaterialId m) {
@@ -49,16 +67,35 @@ Substance mat(MaterialId m) {
     return s;
 }
 
+MaterialTable table(const std::vector<std::string>& names) {
+    MaterialTable t;
+    for (const auto& n : names) {
+        Material m;
+        m.name = n;
+        t.add(m);
+    }
+    return t;
+}
+
+// Errors of a model (lattice spacing h): worst relative volume error, interface distance / h.
+using Errors = std::function<std::pair<double, double>(const TetModel&, double h)>;
+
+struct Model {
+    std::string name;
+    Scene scene;
+    int cells = 40;
+    LatticeOptions lattice;
+    Errors errors;
+};
+
 struct Measure {
     std::size_t tets = 0, under10 = 0, bad = 0;
     QualityStats q;
     bool conforming = false;
-    double volume_error = 0, hausdorff_h = 0;
+    double volume_error = 0, distance_h = 0;
 };
 
-// Worst relative error of the three materials' volumes against the
-// analytic shells, and the largest | |p| - r | over interface samples (in h).
-Measure measure(const TetModel& m, double h) {
+Measure measure(const TetModel& m, const Errors& errors, double h) {
     Measure r;
     r.tets = m.tets.size();
     r.q = measure_quality(m);
@@ -68,109 +105,194 @@ Measure measure(const TetModel& m, double h) {
         r.bad += d.min_deg < 12 || d.max_deg > 162;
     }
     r.conforming = check_model(m).conforming();
-    const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
-    std::vector<double> vol(3, 0.0);
-    for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
-    for (int i = 0; i < 3; ++i) r.volume_error = std::max(r.volume_error, std::abs(vol[i] - want[i]) / want[i]);
-    double worst = 0;
-    for (const InterfaceSurface& s : m.interface_surfaces()) {
-        const double rad = s.b == kNoMaterial ? 1.0 : (std::min(s.a, s.b) == 0 ? 0.8 : 0.5);
-        for (const auto& t : s.mesh.triangles) {
-            const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
-            for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0})
-                worst = std::max(worst, std::abs(length(p) - rad));
-        }
-    }
-    r.hausdorff_h = worst / h;
+    std::tie(r.volume_error, r.distance_h) = errors(m, h);
     return r;
 }
 
 void header() {
-    std::printf("| lattice  | step            |    tets | seconds | x lattice | k tets/s e2e | min dih | max dih | <10 deg | bad (<12/>162) | mean RR | conf | vol err | Hausdorff |\n");
-    std::printf("|----------|-----------------|---------|---------|-----------|--------------|---------|---------|---------|----------------|---------|------|---------|-----------|\n");
+    std::printf("| model     | step            |    tets | seconds | x lattice | k tets/s e2e | min dih | max dih | <10 deg | bad | mean RR | conf | vol err | distance |\n");
+    std::printf("|-----------|-----------------|---------|---------|-----------|--------------|---------|---------|---------|-----|---------|------|---------|----------|\n");
 }
 
-void row(const std::string& lattice, const std::string& step, const Measure& m, double secs, double lattice_secs,
+void row(const std::string& model, const std::string& step, const Measure& m, double secs, double lattice_secs,
          double e2e_secs) {
-    char ratio[32] = "", rate[32] = "";
+    char ratio[32] = "";
     if (step != "lattice") std::snprintf(ratio, sizeof ratio, "%.2f", secs / lattice_secs);
-    std::snprintf(rate, sizeof rate, "%.0f", m.tets / e2e_secs / 1000.0);
-    std::printf("| %-8s | %-15s | %7zu | %7.3f | %9s | %12s | %7.2f | %7.1f | %7zu | %14zu | %7.3f | %4s | %6.3f %% | %7.3f h |\n",
-                lattice.c_str(), step.c_str(), m.tets, secs, ratio, rate, m.q.min_dihedral_deg, m.q.max_dihedral_deg,
-                m.under10, m.bad, m.q.mean_radius_ratio, m.conforming ? "yes" : "NO", m.volume_error * 100, m.hausdorff_h);
+    std::printf("| %-9s | %-15s | %7zu | %7.3f | %9s | %12.0f | %7.2f | %7.1f | %7zu | %3zu | %7.3f | %4s | %5.3f %% | %6.3f h |\n",
+                model.c_str(), step.c_str(), m.tets, secs, ratio, m.tets / e2e_secs / 1000.0, m.q.min_dihedral_deg,
+                m.q.max_dihedral_deg, m.under10, m.bad, m.q.mean_radius_ratio, m.conforming ? "yes" : "NO",
+                m.volume_error * 100, m.distance_h);
     std::fflush(stdout);
+}
+
+std::vector<double> material_volumes(const TetModel& m, std::size_t n) {
+    std::vector<double> v(n, 0.0);
+    for (int32_t t = 0; t < m.num_tets(); ++t) v[m.tet_material[t]] += m.tet_volume(t);
+    return v;
+}
+
+double worst_relative(const std::vector<double>& got, const std::vector<double>& want) {
+    double w = 0;
+    for (std::size_t i = 0; i < want.size(); ++i) w = std::max(w, std::abs(got[i] - want[i]) / want[i]);
+    return w;
+}
+
+// max over sampled interface points of dist(p) (each interface its own function)
+double interface_distance(const TetModel& m, const std::function<double(const InterfaceSurface&, const Vec3&)>& dist,
+                          std::size_t stride = 1) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces())
+        for (std::size_t i = 0; i < s.mesh.triangles.size(); i += stride) {
+            const auto& t = s.mesh.triangles[i];
+            const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
+            for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0})
+                worst = std::max(worst, dist(s, p));
+        }
+    return worst;
+}
+
+double ball(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+
+Model nested_spheres(const std::string& name, int cells, double crust, double warp) {
+    Model md;
+    md.name = name;
+    md.cells = cells;
+    md.scene.materials = table({"crust", "mantle", "core"});
+    LayeredVolume v;
+    v.name = "ball";
+    v.field = make_sphere({0, 0, 0}, 1.0);
+    v.interior = {LayerSpec{mat(0), crust, false}, LayerSpec{mat(1), 0.3, false}, LayerSpec{mat(2), 0, true}};
+    md.scene.precedence.push_back(v);
+    md.lattice.progress = false;
+    md.lattice.warp = warp;
+    const double r1 = 1 - crust, r2 = r1 - 0.3;
+    const std::vector<double> want{ball(1) - ball(r1), ball(r1) - ball(r2), ball(r2)};
+    md.errors = [want, r1, r2](const TetModel& m, double h) {
+        const double d = interface_distance(m, [&](const InterfaceSurface& s, const Vec3& p) {
+            const double r = s.b == kNoMaterial ? 1.0 : (std::min(s.a, s.b) == 0 ? r1 : r2);
+            return std::abs(length(p) - r);
+        });
+        return std::make_pair(worst_relative(material_volumes(m, 3), want), d / h);
+    };
+    return md;
+}
+
+Model lens(int cells) {
+    Model md;
+    md.name = "lens";
+    md.cells = cells;
+    md.scene.materials = table({"a", "b"});
+    const double r = 0.6, d = 0.6;
+    const Vec3 ca{-0.3, 0, 0}, cb{0.3, 0, 0};
+    for (const char* name : {"a", "b"}) {
+        const int i = name[0] - 'a';
+        LayeredVolume v;
+        v.name = name;
+        v.field = make_sphere(i == 0 ? ca : cb, r);
+        v.interior = {LayerSpec{mat(i), 0, true}};
+        md.scene.precedence.push_back(v);
+    }
+    md.lattice.progress = false;
+    const double lens_volume = M_PI * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12;
+    const std::vector<double> want{ball(r), ball(r) - lens_volume};
+    md.errors = [want, ca, cb, r](const TetModel& m, double h) {
+        const double dist = interface_distance(m, [&](const InterfaceSurface& s, const Vec3& p) {
+            // a|air and a|b lie on sphere a (a has precedence), b|air on sphere b
+            const bool on_b = s.b == kNoMaterial && s.a == 1;
+            return std::abs(length(p - (on_b ? cb : ca)) - r);
+        });
+        return std::make_pair(worst_relative(material_volumes(m, 2), want), dist / h);
+    };
+    return md;
+}
+
+void run(const Model& md) {
+    SamplingOptions so;
+    so.resolution = md.cells;
+    auto t0 = std::chrono::steady_clock::now();
+    SampledScene ss = sample_scene(md.scene, so);
+    TetModel lattice = mesh_lattice(ss, md.scene.materials, md.lattice);
+    const double lattice_secs = seconds_since(t0), h = ss.grid.h;
+    std::fprintf(stderr, "%s: %d cells, h = %.4f, %zu tets\n", md.name.c_str(), md.cells, h, lattice.tets.size());
+    const Errors& errors = md.errors;
+    row(md.name, "lattice", measure(lattice, errors, h), lattice_secs, lattice_secs, lattice_secs);
+    {
+        TetModel m = lattice;  // (the copy has no vertex -> tet index: repair builds it, as it would not have to after mesh_lattice)
+        ImproveOptions o;
+        o.progress = false;
+        o.length_scale = h;
+        o.repair_below_dihedral_deg = 12;
+        o.repair_above_dihedral_deg = 162;
+        auto t1 = std::chrono::steady_clock::now();
+        const double c1 = cpu_now();
+        ImproveStats st = improve_mesh(m, o);
+        const double secs = seconds_since(t1), cpu = cpu_now() - c1;
+        row(md.name, "+repair", measure(m, errors, h), secs, lattice_secs, lattice_secs + secs);
+        std::fprintf(stderr,
+                     "  repair: bad %zu -> %zu, min dihedral %.2f -> %.2f, max %.1f -> %.1f; tries %zu, flips "
+                     "23/32/22/44 %zu/%zu/%zu/%zu, removals %zu, collapses %zu, smooths %zu; setup %.3f s, write %.3f s, "
+                     "total %.3f s (cpu %.3f s)\n",
+                     st.bad_before, st.bad_after, st.min_dihedral_before, st.min_dihedral_after, st.max_dihedral_before,
+                     st.max_dihedral_after, st.repair_tries, st.flips_23, st.flips_32, st.flips_22, st.flips_44,
+                     st.edge_removals, st.collapses, st.smooths, st.setup_seconds, st.write_seconds, st.seconds, cpu);
+    }
+    if (!std::getenv("BENCH_REPAIR_NO_IMPROVE")) {
+        TetModel m = lattice;
+        ImproveOptions o;
+        o.progress = false;
+        o.length_scale = h;
+        auto t1 = std::chrono::steady_clock::now();
+        improve_mesh(m, o);
+        const double secs = seconds_since(t1);
+        row(md.name, "+improve (qual)", measure(m, errors, h), secs, lattice_secs, lattice_secs + secs);
+    }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
     const int cells = argc > 1 ? std::atoi(argv[1]) : 40;
-    std::vector<double> snaps{0};
-    if (argc > 2) {
-        for (int i = 2; i < argc; ++i) snaps.push_back(std::atof(argv[i]));
-    } else {
-        snaps.push_back(0.1);
-        snaps.push_back(0.2);
-    }
-    Scene scene;
-    for (const char* n : {"crust", "mantle", "core"}) {
-        Material m;
-        m.name = n;
-        scene.materials.add(m);
-    }
-    LayeredVolume v;
-    v.name = "ball";
-    v.field = make_sphere({0, 0, 0}, 1.0);
-    v.interior = {LayerSpec{mat(0), 0.2, false}, LayerSpec{mat(1), 0.3, false}, LayerSpec{mat(2), 0, true}};
-    scene.precedence.push_back(v);
-    SamplingOptions so;
-    so.resolution = cells;
-    std::fprintf(stderr, "nested spheres, %d cells\n", cells);
+    const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 48;
     header();
-    for (double snap : snaps) {
-        auto t0 = std::chrono::steady_clock::now();
-        SampledScene ss = sample_scene(scene, so);
-        LatticeOptions lo;
-        lo.progress = false;
-        lo.snap = snap;
-        TetModel lattice = mesh_lattice(ss, scene.materials, lo);
-        const double lattice_secs = seconds_since(t0), h = ss.grid.h;
-        char name[32];
-        std::snprintf(name, sizeof name, snap > 0 ? "snap %.2f" : "default", snap);
-        row(name, "lattice", measure(lattice, h), lattice_secs, lattice_secs, lattice_secs);
-        for (double below : {12.0}) {
-            TetModel m = lattice;
-            ImproveOptions o;
-            o.progress = false;
-            o.length_scale = h;
-            o.repair_below_dihedral_deg = below;
-            auto t1 = std::chrono::steady_clock::now();
-            const double c1 = cpu_now();
-            ImproveStats st = improve_mesh(m, o);
-            const double secs = seconds_since(t1), cpu = cpu_now() - c1;
-            row(name, "+repair", measure(m, h), secs, lattice_secs, lattice_secs + secs);
-            std::fprintf(stderr,
-                         "  repair %s: bad %zu -> %zu, min dihedral %.2f -> %.2f, max %.1f -> %.1f; tries %zu, flips 23/32/22/44 %zu/%zu/%zu/%zu, "
-                         "removals %zu, collapses %zu, smooths %zu; setup %.3f s, write %.3f s, total %.3f s (cpu %.3f s)\n",
-                         name, st.bad_before, st.bad_after, st.min_dihedral_before, st.min_dihedral_after,
-                         st.max_dihedral_before, st.max_dihedral_after, st.repair_tries, st.flips_23, st.flips_32,
-                         st.flips_22, st.flips_44, st.edge_removals, st.collapses, st.smooths, st.setup_seconds,
-                         st.write_seconds, st.seconds, cpu);
-            // a second repair of the repaired model: what is left costs only the setup
-            auto t2 = std::chrono::steady_clock::now();
-            ImproveStats st2 = improve_mesh(m, o);
-            std::fprintf(stderr, "  repair again: bad %zu -> %zu, %.3f s\n", st2.bad_before, st2.bad_after, seconds_since(t2));
-        }
-        if (snap == 0 && std::getenv("BENCH_REPAIR_IMPROVE")) {
-            TetModel m = lattice;
-            ImproveOptions o;
-            o.progress = false;
-            o.length_scale = h;
-            auto t1 = std::chrono::steady_clock::now();
-            improve_mesh(m, o);
-            const double secs = seconds_since(t1);
-            row(name, "+improve (qual)", measure(m, h), secs, lattice_secs, lattice_secs + secs);
-        }
+    run(nested_spheres("spheres/0", cells, 0.2, 0.0));
+    run(nested_spheres("spheres", cells, 0.2, LatticeOptions{}.warp));
+    run(nested_spheres("thin", cells, 0.05, LatticeOptions{}.warp));
+    run(lens(cells));
+
+    const std::string arm = "/work/shared/data/meshes/armadillo.obj";
+    if (arm_cells > 0 && std::filesystem::exists(arm)) {
+        Model md;
+        md.name = "armadillo";
+        md.cells = arm_cells;
+        md.scene.materials = table({"skin", "flesh"});
+        TriangleMesh mesh = read_mesh(arm);
+        MeshFieldOptions mo;
+        mo.warn = false;
+        auto field = std::make_shared<MeshField>(std::move(mesh), "armadillo.obj", mo);
+        const Box b = field->bounds();
+        const double size = std::max({b.size().x, b.size().y, b.size().z}), skin = 0.03 * size;
+        LayeredVolume v;
+        v.name = "armadillo";
+        v.field = field;
+        v.interior = {LayerSpec{mat(0), skin, false}, LayerSpec{mat(1), 0, true}};
+        md.scene.precedence.push_back(v);
+        md.lattice.progress = false;
+        // volumes against the lattice's; interfaces against the exact distance (skin|air, flesh|air at 0, skin|flesh at -skin)
+        std::shared_ptr<std::vector<double>> vol0 = std::make_shared<std::vector<double>>();
+        md.errors = [vol0, field, skin](const TetModel& m, double h) {
+            const auto vol = material_volumes(m, 2);
+            if (vol0->empty()) *vol0 = vol;
+            const double d = interface_distance(
+                m,
+                [&](const InterfaceSurface& s, const Vec3& p) {
+                    return std::abs(field->eval(p) - (s.b == kNoMaterial ? 0.0 : -skin));
+                },
+                7);
+            return std::make_pair(worst_relative(vol, *vol0), d / h);
+        };
+        run(md);
+    } else {
+        std::printf("(armadillo skipped)\n");
     }
     return 0;
 }

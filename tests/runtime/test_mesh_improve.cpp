@@ -22,6 +22,15 @@ namespace {
 
 using namespace strata::test;
 
+// The lattice without warping (LatticeOptions::warp = 0): full of slivers
+// wherever an interface passes near a lattice vertex, the case the improve
+// loop was written for and repair's stress case.
+LatticeOptions unwarped() {
+    LatticeOptions o = quiet_lattice();
+    o.warp = 0;
+    return o;
+}
+
 ImproveOptions quiet(std::size_t target = 0) {
     ImproveOptions o;
     o.progress = false;
@@ -86,7 +95,7 @@ double nested_sphere_deviation(const TetModel& m) {
 }
 
 TEST(MeshImprove, QualityOnlyImprovesNestedSpheres) {
-    TetModel m = mesh_lattice(nested_layers(12), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel m = mesh_lattice(nested_layers(12), table({"crust", "mantle", "core"}), unwarped());
     const double h = 2.2 / 12;
     const QualityStats q0 = measure_quality(m);
     const auto v0 = material_volumes(m);
@@ -100,7 +109,7 @@ TEST(MeshImprove, QualityOnlyImprovesNestedSpheres) {
     EXPECT_GT(q1.min_dihedral_deg, q0.min_dihedral_deg + 1.0);
     EXPECT_LT(q1.max_dihedral_deg, q0.max_dihedral_deg + 5.0);
     EXPECT_GT(q1.mean_radius_ratio, q0.mean_radius_ratio + 0.05);
-    EXPECT_LT(count_tets_below_dihedral(m, 10), count_tets_below_dihedral(mesh_lattice(nested_layers(12), table({"a", "b", "c"}), quiet_lattice()), 10) / 5);
+    EXPECT_LT(count_tets_below_dihedral(m, 10), count_tets_below_dihedral(mesh_lattice(nested_layers(12), table({"a", "b", "c"}), unwarped()), 10) / 5);
     EXPECT_LE(m.tets.size(), n0);
     EXPECT_EQ(st.tets_before, n0);
     EXPECT_EQ(st.tets_after, m.tets.size());
@@ -113,7 +122,7 @@ TEST(MeshImprove, QualityOnlyImprovesNestedSpheres) {
 }
 
 TEST(MeshImprove, SimplifiesNestedSpheresToHalf) {
-    TetModel m = mesh_lattice(nested_layers(12), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel m = mesh_lattice(nested_layers(12), table({"crust", "mantle", "core"}), unwarped());
     const double h = 2.2 / 12;
     const auto v0 = material_volumes(m);
     const auto topo0 = topology(m);
@@ -135,7 +144,7 @@ TEST(MeshImprove, SimplifiesNestedSpheresToHalf) {
 }
 
 TEST(MeshImprove, TwoSpherePrecedenceKeepsItsJunction) {
-    const TetModel lattice = mesh_lattice(two_sphere_precedence(12), table({"a", "b"}), quiet_lattice());
+    const TetModel lattice = mesh_lattice(two_sphere_precedence(12), table({"a", "b"}), unwarped());
     const auto v0 = material_volumes(lattice);
     const auto topo0 = topology(lattice);
     // three interfaces: a|b, a|air, b|air, each a disk (Euler characteristic 1)
@@ -166,7 +175,7 @@ TEST(MeshImprove, TwoSpherePrecedenceKeepsItsJunction) {
 }
 
 TEST(MeshImprove, IsDeterministicAndKeepsTetParameters) {
-    TetModel lattice = mesh_lattice(nested_precedence(6), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel lattice = mesh_lattice(nested_precedence(6), table({"crust", "mantle", "core"}), unwarped());
     lattice.ensure_tet_params();
     TetModel a = lattice, b = lattice;
     improve_mesh(a, quiet(lattice.tets.size() * 2 / 3));
@@ -254,7 +263,7 @@ void expect_identical(const TetModel& a, const TetModel& b) {
 TEST(SliverRepair, NestedSpheresLattice) {
     const int cells = 16;
     const double h = 2.2 / cells;
-    const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), quiet_lattice());
+    const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), unwarped());
     const std::size_t bad0 = count_bad(lattice);
     ASSERT_GT(bad0, lattice.tets.size() / 20);  // the stress case: more than 5 % bad
     const auto v0 = material_volumes(lattice);
@@ -286,37 +295,54 @@ TEST(SliverRepair, NestedSpheresLattice) {
     EXPECT_LE(nested_sphere_vertex_deviation(m), dev0 + o.interface_tolerance * h * 1.01);
 }
 
-// With most slivers gone already (snapping moves the interfaces through
-// the lattice vertices near them, as warping does), repair fixes every bad tet.
-TEST(SliverRepair, NearlyCleanLatticeIsFullyRepaired) {
+// max over the vertices of the two-sphere model's interface triangles of
+// their distance to the true surface: a|air and a|b lie on sphere a (it has
+// precedence), b|air on sphere b.
+double two_sphere_vertex_deviation(const TetModel& m) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        const Vec3 c = s.a == 1 && s.b == kNoMaterial ? Vec3{0.3, 0, 0} : Vec3{-0.3, 0, 0};
+        for (const auto& t : s.mesh.triangles)
+            for (int32_t v : t) worst = std::max(worst, std::abs(length(s.mesh.positions[v] - c) - 0.6));
+    }
+    return worst;
+}
+
+// The warped lattice (the mesher's default) has bad tets only where its
+// interfaces meet (the junction circle of the two spheres): repair fixes
+// every one of them.
+TEST(SliverRepair, WarpedLatticeIsFullyRepaired) {
     const int cells = 16;
-    const double h = 2.2 / cells;
-    LatticeOptions lo = quiet_lattice();
-    lo.snap = 0.2;
-    const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), lo);
+    const double h = 2.0 / cells;
+    const TetModel lattice = mesh_lattice(two_sphere_precedence(cells), table({"a", "b"}), quiet_lattice());
     const std::size_t bad0 = count_bad(lattice);
     ASSERT_GT(bad0, 0u);
-    ASSERT_LT(bad0, lattice.tets.size() / 10);
+    ASSERT_LT(bad0, lattice.tets.size() / 20);
     const auto v0 = material_volumes(lattice);
-    const double dev0 = nested_sphere_vertex_deviation(lattice);
+    const auto topo0 = topology(lattice);
+    const double dev0 = two_sphere_vertex_deviation(lattice);
     TetModel m = lattice;
     const ImproveOptions o = repair_options();
     const ImproveStats st = improve_mesh(m, o);
     expect_sound(m);
+    EXPECT_EQ(topology(m), topo0);
+    EXPECT_EQ(st.bad_before, bad0);
     EXPECT_EQ(count_bad(m), 0u);
     EXPECT_EQ(st.bad_after, 0u);
     EXPECT_GE(measure_quality(m).min_dihedral_deg, 12.0 - 1e-9);
     EXPECT_LE(measure_quality(m).max_dihedral_deg, 162.0 + 1e-9);
     EXPECT_GE(st.min_dihedral_after, 12.0 - 1e-9);
     const auto v1 = material_volumes(m);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
-    EXPECT_LE(nested_sphere_vertex_deviation(m), dev0 + o.interface_tolerance * h * 1.01);
-    // no simplification: the count changes only by what flips and a few collapses do
-    EXPECT_NEAR(static_cast<double>(m.tets.size()), static_cast<double>(lattice.tets.size()), 0.02 * lattice.tets.size());
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+    EXPECT_LE(two_sphere_vertex_deviation(m), dev0 + o.interface_tolerance * h * 1.01);
+    // no simplification: the count changes only around the bad tets (flips,
+    // collapses of their short edges)
+    EXPECT_LE(std::abs(static_cast<double>(m.tets.size()) - static_cast<double>(lattice.tets.size())), 2.0 * bad0)
+        << bad0 << " bad tets";
 }
 
 TEST(SliverRepair, DeterministicForAnyThreadCount) {
-    TetModel lattice = mesh_lattice(nested_precedence(12), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel lattice = mesh_lattice(nested_precedence(12), table({"crust", "mantle", "core"}), unwarped());
     lattice.ensure_tet_params();
     TetModel a = lattice, b = lattice, c = lattice;
     improve_mesh(a, repair_options());
@@ -362,8 +388,8 @@ TEST(SliverRepair, LeavesAModelWithoutBadTetsUntouched) {
     EXPECT_GE(measure_quality(m).min_dihedral_deg, measure_quality(lattice).min_dihedral_deg - 1e-9);
 }
 
-TEST(SliverRepair, TwoSpherePrecedenceKeepsItsJunction) {
-    const TetModel lattice = mesh_lattice(two_sphere_precedence(12), table({"a", "b"}), quiet_lattice());
+TEST(SliverRepair, UnwarpedTwoSpherePrecedenceKeepsItsJunction) {
+    const TetModel lattice = mesh_lattice(two_sphere_precedence(12), table({"a", "b"}), unwarped());
     const auto topo0 = topology(lattice);
     const auto v0 = material_volumes(lattice);
     TetModel m = lattice;
@@ -395,7 +421,7 @@ TEST(SliverRepair, RefusesInvertedTetsWithoutTouchingTheModel) {
 // mode keeps every material's volume (to rounding), while plain sliding
 // along the curved interface does not.
 TEST(SliverRepair, InterfaceSmoothingKeepsMaterialVolumes) {
-    TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
     for (bool preserve : {true, false}) {
         TetModel m = lattice;
         ImproveOptions o = repair_options();
