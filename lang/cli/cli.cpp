@@ -76,7 +76,7 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [--improve] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
+    "                  [--no-native] [--improve] [--repair] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
     "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
     "Evaluates the scripts, builds the volumetric model, applies the operations\n"
@@ -93,6 +93,7 @@ const char* kRunHelp =
     "  --dump-field NAME    write the sampled distance field of NAME\n"
     "  --no-native          do not compile the script's C++ functions\n"
     "  --improve            improve the tets' shape after meshing (flips, collapses, smoothing)\n"
+    "  --repair             only repair the tets under 12 or over 162 degrees (fast, local)\n"
     "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
     "  --mesher NAME        lattice (default), adaptive or tetgen, unless a volume sets mesher\n"
     "  -q, --quiet          errors only; -v, --verbose: progress and timings\n"
@@ -380,6 +381,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                               {"--tets", "", true},
                               {"--mesher", "", true},
                               {"--improve", "", false},
+                              {"--repair", "", false},
                               {"--quiet", "-q", false},
                               {"--verbose", "-v", false},
                               {"--diagnostics", "", true},
@@ -401,6 +403,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     run.native = !a.has("--no-native");
     if (auto t = a.last("--tets")) run.tets = parse_count("--tets", *t, 1);
     run.improve = a.has("--improve");
+    run.repair = a.has("--repair");
     if (auto m = a.last("--mesher")) {
         if (*m != "lattice" && *m != "adaptive" && *m != "tetgen") {
             std::string close = lang::closest_match(*m, {"lattice", "adaptive", "tetgen"});

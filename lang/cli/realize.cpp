@@ -17,6 +17,7 @@
 #include "lang/cli/bind_support.h"
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
+#include "runtime/model_check.h"
 #include "runtime/mesh_improve.h"
 #include "runtime/model_io.h"
 #include "runtime/progress.h"
@@ -181,18 +182,26 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
                          std::to_string(target) + ") without degrading interfaces further");
-    } else {
-        // The default: repair what warping left (tets under 12 or over 162
-        // degrees, near junctions and procedural boundaries); cheap, since
-        // only the bad tets are worked on.
+    } else if (options_.repair) {
+        // Repair what warping left (tets under 12 or over 162 degrees, near
+        // junctions and procedural boundaries): only the bad tets are worked
+        // on. The result is checked; a repair that broke conformity is
+        // dropped with a warning instead of being written.
         ImproveOptions o;
         o.progress = false;
         o.repair_below_dihedral_deg = 12;
         o.repair_above_dihedral_deg = 162;
-        ImproveStats stats = guarded(node.range, [&] { return improve_mesh(model, o); });
-        if (options_.verbosity > 1)
-            report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) + " tets outside 12..162 degrees -> " +
-                        std::to_string(stats.bad_after) + ", " + std::to_string(stats.seconds) + " s");
+        TetModel repaired = model;
+        ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
+        if (!check_model(repaired).conforming()) {
+            strata::warn(name + ": --repair made a non-conforming model; writing the model without repair");
+        } else {
+            model = std::move(repaired);
+            if (options_.verbosity > 1)
+                report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
+                            " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + ", " +
+                            std::to_string(stats.seconds) + " s");
+        }
     }
 }
 

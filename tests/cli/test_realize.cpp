@@ -289,6 +289,41 @@ TEST(RealizeMeshers, TetgenFromTheScriptGivesBoundedAngles) {
     EXPECT_NEAR(b, 4.0 / 3.0 * kPi * std::pow(0.7, 3), 0.05 * 4.0 / 3.0 * kPi * std::pow(0.7, 3));
 }
 
+// The default pipeline (warped lattice + repair) and mesher = adaptive from
+// the script, checked through the written file (strata info, VTK).
+double tets_of(const std::string& info_json) { return json_number(info_json, "\"tets\": ([0-9]+)"); }
+
+TEST(RealizeMeshers, DefaultLatticeHasBoundedAnglesAndAdaptiveIsSmaller) {
+    auto dir = temp_dir("adaptive");
+    const std::string body =
+        "A = material { }\nB = material { }\n"
+        "S = volume { distance_field = sphere { radius = 1 }\n"
+        "  layers = { interior_layer { material = A thickness = 0.3 } interior_layer { material = B thickness = fill } }\n";
+    write_file(dir / "u.vol", body + "}\n");
+    write_file(dir / "a.vol", body + "  mesher = adaptive accuracy = 0.002 }\n");
+    for (const char* f : {"u", "a"}) {
+        auto r = run_strata(std::string("run ") + f + ".vol -o " + f + ".vtu --resolution 48 -q", dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    auto iu = run_strata("info u.vtu --json", dir), ia = run_strata("info a.vtu --json", dir);
+    ASSERT_EQ(iu.exit_code, 0) << iu.err;
+    ASSERT_EQ(ia.exit_code, 0) << ia.err;
+    for (const auto* info : {&iu, &ia}) {
+        EXPECT_NE(info->out.find("\"conforming\": true"), std::string::npos) << info->out;
+        EXPECT_LE(json_number(info->out, "\"dihedral_deg\": \\{\"min\": [0-9.eE+-]+, \"max\": ([0-9.eE+-]+)"), 170.0) << info->out;
+    }
+    // the warped uniform lattice bounds the angles; the adaptive one's
+    // coarse Kuhn tets cut near their vertices a little less
+    EXPECT_GE(json_number(iu.out, "\"dihedral_deg\": \\{\"min\": ([0-9.eE+-]+)"), 12.0) << iu.out;
+    EXPECT_GE(json_number(ia.out, "\"dihedral_deg\": \\{\"min\": ([0-9.eE+-]+)"), 5.0) << ia.out;
+    EXPECT_LT(tets_of(ia.out), 0.8 * tets_of(iu.out)) << ia.out << iu.out;
+    const double want_b = 4.0 / 3.0 * kPi * std::pow(0.7, 3);
+    for (const char* f : {"u.vtu", "a.vtu"}) {
+        double b = std::stod(vtk_eval(dir, f, "volume_of(names.index('B'))"));
+        EXPECT_NEAR(b, want_b, 0.01 * want_b) << f;
+    }
+}
+
 TEST(RealizeMeshers, UnknownMesherIsAUsageError) {
     auto dir = temp_dir("mesher-usage");
     write_file(dir / "s.vol", kShells);

@@ -40,7 +40,7 @@ TEST(EvalDiagnostics, MissingRequiredKeyNamesTheSignature) {
               "    L = interior_layer { thickness = 0.5 }\n"
               "        ^~~~~~~~~~~~~~\n"
               "strata: note: interior_layer { material: substance, thickness: thickness = 1.0, velocity: velocity "
-              "(optional) }\n");
+              "(optional), accuracy: float (optional) }\n");
 }
 
 TEST(EvalDiagnostics, MissingVariadicKey) {
