@@ -10,6 +10,7 @@
 //    mesher's default warping;
 //  * thin: the same with a crust of 0.05 (about one cell at 40 cells),
 //    warped: a layer too thin for warping everywhere;
+//  * spheres/ad: the warped spheres on the adaptive (graded) lattice;
 //  * lens: two spheres r = 0.6 at x = -+0.3 in precedence (material 0 over
 //    1): their interfaces meet along a circle, warped;
 //  * armadillo (if /work/shared/data is there): a skin of 3 % of its size
@@ -110,15 +111,15 @@ Measure measure(const TetModel& m, const Errors& errors, double h) {
 }
 
 void header() {
-    std::printf("| model     | step            |    tets | seconds | x lattice | k tets/s e2e | min dih | max dih | <10 deg | bad | mean RR | conf | vol err | distance |\n");
-    std::printf("|-----------|-----------------|---------|---------|-----------|--------------|---------|---------|---------|-----|---------|------|---------|----------|\n");
+    std::printf("| model      | step            |    tets | seconds | x lattice | k tets/s e2e | min dih | max dih | <10 deg |   bad | mean RR | conf | vol err | distance |\n");
+    std::printf("|------------|-----------------|---------|---------|-----------|--------------|---------|---------|---------|-------|---------|------|---------|----------|\n");
 }
 
 void row(const std::string& model, const std::string& step, const Measure& m, double secs, double lattice_secs,
          double e2e_secs) {
     char ratio[32] = "";
     if (step != "lattice") std::snprintf(ratio, sizeof ratio, "%.2f", secs / lattice_secs);
-    std::printf("| %-9s | %-15s | %7zu | %7.3f | %9s | %12.0f | %7.2f | %7.1f | %7zu | %3zu | %7.3f | %4s | %5.3f %% | %6.3f h |\n",
+    std::printf("| %-10s | %-15s | %7zu | %7.3f | %9s | %12.0f | %7.2f | %7.1f | %7zu | %5zu | %7.3f | %4s | %5.3f %% | %6.3f h |\n",
                 model.c_str(), step.c_str(), m.tets, secs, ratio, m.tets / e2e_secs / 1000.0, m.q.min_dihedral_deg,
                 m.q.max_dihedral_deg, m.under10, m.bad, m.q.mean_radius_ratio, m.conforming ? "yes" : "NO",
                 m.volume_error * 100, m.distance_h);
@@ -257,6 +258,11 @@ int main(int argc, char** argv) {
     run(nested_spheres("spheres/0", cells, 0.2, 0.0));
     run(nested_spheres("spheres", cells, 0.2, LatticeOptions{}.warp));
     run(nested_spheres("thin", cells, 0.05, LatticeOptions{}.warp));
+    {
+        Model md = nested_spheres("spheres/ad", cells, 0.2, LatticeOptions{}.warp);
+        md.lattice.adaptive = true;
+        run(md);
+    }
     run(lens(cells));
 
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";

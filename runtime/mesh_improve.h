@@ -24,6 +24,18 @@
 // has the details and measurements.
 //
 // Sequential and deterministic: the same model in gives the same model out.
+//
+// Repair mode (repair_below_dihedral_deg > 0, runtime/sliver_repair.h): for
+// models in which only a few tets are bad (the warped lattice leaves them
+// where interfaces meet, in thin layers, where a warp was refused): only the
+// tets with a dihedral angle outside [below, above] and their surroundings
+// are worked on, worst first, each action raising the minimum dihedral
+// score of the tets it touches; no simplification. Its cost is the bad
+// tets plus a linear setup of a few tens of milliseconds per 300 k tets.
+//
+//   ImproveOptions o;
+//   o.repair_below_dihedral_deg = 12;   // and repair_above_dihedral_deg = 162
+//   ImproveStats st = improve_mesh(model, o);   // st.bad_before, st.bad_after, ...
 #pragma once
 #include <cstddef>
 #include <cstdint>

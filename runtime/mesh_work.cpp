@@ -323,7 +323,6 @@ void MeshWork::write_in_place(TetModel& m) {
         redo_nb.push_back({i, n});
     }
     std::sort(open.begin(), open.end());
-    std::vector<int32_t> redo_index(0);
     {
         // final id -> index in redo_nb (redo_nb is in final order)
         auto find = [&](int32_t i) {

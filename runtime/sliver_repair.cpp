@@ -1,13 +1,13 @@
 // Sliver repair (see sliver_repair.h).
 #include "runtime/sliver_repair.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <queue>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
 
 #include "runtime/dihedral_score.h"
 #include "runtime/mesh_work.h"
