@@ -3,6 +3,7 @@
 // the same run.
 //
 //   bench_repair [cells] [armadillo_cells]
+//   bench_repair MODEL.vtu...     (saved models, e.g. `strata run X.vol -o X.vtu`)
 //
 // Models (h = 2.2 / cells for the spheres):
 //  * spheres: r = 1, 0.8, 0.5 in one volume (interior layers), cut without
@@ -43,6 +44,7 @@
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
 #include "runtime/model_check.h"
+#include "runtime/model_io.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 
@@ -251,7 +253,50 @@ void run(const Model& md) {
 
 }  // namespace
 
+// Saved models: repair vs reading them (no lattice time here), volumes against the model's own.
+void run_saved(const std::string& path) {
+    auto t0 = std::chrono::steady_clock::now();
+    TetModel model = read_model(path);
+    const double read_secs = seconds_since(t0);
+    std::string name = std::filesystem::path(path).stem().string();
+    if (name.size() > 10) name.resize(10);
+    // h: BENCH_REPAIR_CELLS=n gives the lattice's (longest side / n, as --resolution n), else estimated
+    double h = lattice_spacing_estimate(model);
+    if (const char* e = std::getenv("BENCH_REPAIR_CELLS")) {
+        const Vec3 size = model.bounds().size();
+        h = std::max({size.x, size.y, size.z}) / std::atof(e);
+    }
+    const auto vol0 = material_volumes(model, model.materials.size());
+    const Errors errors = [&](const TetModel& m, double) {
+        return std::make_pair(worst_relative(material_volumes(m, vol0.size()), vol0), 0.0);
+    };
+    std::fprintf(stderr, "%s: %zu tets, %zu materials, h = %.4f (estimated unless BENCH_REPAIR_CELLS), read in %.2f s\n", name.c_str(),
+                 model.tets.size(), vol0.size(), h, read_secs);
+    row(name, "model", measure(model, errors, h), read_secs, read_secs, read_secs);
+    TetModel m = model;
+    ImproveOptions o;
+    o.progress = false;
+    o.repair_below_dihedral_deg = 12;
+    o.length_scale = h;
+    auto t1 = std::chrono::steady_clock::now();
+    ImproveStats st = improve_mesh(m, o);
+    const double secs = seconds_since(t1);
+    row(name, "+repair", measure(m, errors, h), secs, read_secs, secs);
+    if (const ModelCheck c = check_model(m); !c.conforming()) std::fprintf(stderr, "  NOT CONFORMING: %s\n", c.summary().c_str());
+    std::fprintf(stderr,
+                 "  repair: bad %zu -> %zu, min dihedral %.2f -> %.2f, max %.1f -> %.1f; tries %zu, flips 23/32/22/44 "
+                 "%zu/%zu/%zu/%zu, removals %zu, collapses %zu, smooths %zu; %.3f s\n",
+                 st.bad_before, st.bad_after, st.min_dihedral_before, st.min_dihedral_after, st.max_dihedral_before,
+                 st.max_dihedral_after, st.repair_tries, st.flips_23, st.flips_32, st.flips_22, st.flips_44,
+                 st.edge_removals, st.collapses, st.smooths, st.seconds);
+}
+
 int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]).find(".vtu") != std::string::npos) {
+        header();
+        for (int i = 1; i < argc; ++i) run_saved(argv[i]);
+        return 0;
+    }
     const int cells = argc > 1 ? std::atoi(argv[1]) : 40;
     const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 48;
     header();

@@ -4,7 +4,9 @@
 // included. Each region is checked on its own with the link condition for
 // 3-manifolds with boundary (Dey, Edelsbrunner, Guha, Nekhayev, "Topology
 // preserving edge contraction", 1999): cone the region's boundary to a dummy
-// vertex omega, then lk(v) n lk(w) must equal lk(vw).
+// vertex omega, then lk(v) n lk(w) must equal lk(vw); and so is the whole
+// mesh (all materials as one region), without which v's tets of one
+// material can be coned onto a face of w inside another.
 // Geometry: the tets around v, with v replaced by w, must be positive and
 // not lower the minimum quality; a vertex on interfaces collapses only along
 // all of them (the edge v-w lies on every interface through v), and the
@@ -20,6 +22,7 @@ namespace strata::improve {
 namespace {
 
 constexpr int32_t kOmega = 0x7fffffff;  // the dummy cone vertex
+constexpr MaterialId kAllRegions = -1000;  // "every tet" (no material has this id)
 
 uint64_t edge_key(int32_t x, int32_t y) {
     if (x > y) std::swap(x, y);
@@ -121,14 +124,20 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     for (int32_t t : star(v)) regions.push_back(mat[t]);
     std::sort(regions.begin(), regions.end());
     regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
+    // ... and in the whole mesh (all materials as one region, its boundary
+    // the outer one): each region's topology can be kept while their union
+    // is not, when v's tets of one material are coned onto a face of w that
+    // lies inside another material (that face would end up in three tets)
+    regions.push_back(kAllRegions);
+    auto in_region = [&](int32_t t, MaterialId m) { return m == kAllRegions || mat[t] == m; };
     auto on_region_boundary = [&](const StarFace& s, MaterialId m) {
-        const bool in0 = mat[s.t0] == m, in1 = s.t1 >= 0 && mat[s.t1] == m;
+        const bool in0 = in_region(s.t0, m), in1 = s.t1 >= 0 && in_region(s.t1, m);
         return in0 != in1;
     };
     auto link_of = [&](int32_t x, const std::vector<StarFace>& faces, MaterialId m, Link& L) {
         L = Link();
         for (int32_t t : star(x)) {
-            if (mat[t] != m) continue;
+            if (!in_region(t, m)) continue;
             int32_t o[3], n = 0;
             for (int32_t y : tets[t])
                 if (y != x) o[n++] = y;
@@ -160,7 +169,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         std::vector<int32_t> ev;
         std::vector<uint64_t> ee;
         for (int32_t t : star(v)) {
-            if (mat[t] != m || !tet_has(tets[t], w)) continue;
+            if (!in_region(t, m) || !tet_has(tets[t], w)) continue;
             int32_t o[2], n = 0;
             for (int32_t y : tets[t])
                 if (y != v && y != w) o[n++] = y;

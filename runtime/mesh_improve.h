@@ -103,6 +103,14 @@ struct ImproveOptions {
     // Repair stops after this many successful actions per initially bad
     // tet (a safety net against cycling; 0 = no limit).
     int repair_max_actions_per_tet = 50;
+    // A bad tet on which every action failed is tried again whenever its
+    // surroundings change, at most this many times (1..255; 0 = no limit:
+    // until no bad tet can be improved). A limit bounds the cost where many
+    // bad tets cannot be repaired (junctions of procedural materials,
+    // velocity layers): on the lumpy candy (27 % bad) 8 halves the time and
+    // leaves ~20 % more bad tets, but even where repair succeeds a tet may
+    // need 20 tries while its neighbours are smoothed a little at a time.
+    int repair_max_tries_per_tet = 0;
     // Repair mode, smoothing a vertex on an interface: after the move
     // along the interface, remove the displacement's component along the
     // gradient of the material volume on one side, so the volumes on both

@@ -95,6 +95,8 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
                                         ? static_cast<std::size_t>(options.repair_max_actions_per_tet) * st.bad_before
                                         : SIZE_MAX;
     std::size_t actions = 0;
+    std::vector<uint8_t> fails(n0, 0);
+    const int max_fails = options.repair_max_tries_per_tet > 0 ? std::min(options.repair_max_tries_per_tet, 255) : 256;
     auto consider = [&](int32_t x) {
         if (static_cast<std::size_t>(x) >= queued.size()) queued.resize(w.tets.size(), 0);
         if (!w.alive[x] || queued[x] || !(w.quality[x] < below)) return;
@@ -111,6 +113,8 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
             continue;
         }
         if (w.clean(t)) continue;  // failed before, and nothing around it changed
+        if (static_cast<std::size_t>(t) >= fails.size()) fails.resize(w.tets.size(), 0);
+        if (fails[t] >= max_fails) continue;  // (256: never)
         ++st.repair_tries;
         w.touched.clear();
         w.changed.clear();
@@ -121,6 +125,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
                 for (int32_t x : w.star(v)) consider(x);
         } else {
             w.tried[t] = w.clock;
+            if (fails[t] < 255) ++fails[t];
         }
     }
 

@@ -14,7 +14,8 @@
 //          then optimisation-based; sliding on an interface, with a
 //          volume-preserving normal correction)
 //     success: queue the bad tets the action made, reshaped or touched
-//     failure: remember when t was tried
+//     failure: remember when t was tried (and give up on t after
+//              repair_max_tries_per_tet failures)
 //
 // Every action must raise the minimum score of the tets it touches (flips
 // and collapses: the tets replaced vs the new ones; smoothing: the star)

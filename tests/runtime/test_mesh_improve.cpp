@@ -456,5 +456,36 @@ TEST(SliverRepair, InterfaceSmoothingKeepsMaterialVolumes) {
     }
 }
 
+// Thin layers of varying thickness (like the lumpy candy's frosting and
+// foil: levels of a field far from a distance) leave bad tets where
+// warping is refused, next to two interfaces at once. (The lumpy candy
+// itself, 48 cells, is where collapses onto a face inside another material
+// showed up, which the per-material link conditions let through; the
+// whole-mesh link condition now refuses them. bench_repair MODEL.vtu
+// checks such saved models.)
+TEST(SliverRepair, WavyThinLayersStayConforming) {
+    for (int cells : {16, 20, 24, 28}) {
+        SampledScene s;
+        s.grid = cube_grid(1.0, cells);
+        const auto field = [](const Vec3& p) {
+            return (length(p) - 0.6) * (1 + 0.8 * (0.5 + 0.5 * std::sin(25 * (p.x + p.y + p.z)))) +
+                   0.04 * std::sin(11 * p.x) * std::sin(13 * p.y) * std::sin(9 * p.z);
+        };
+        s.volumes.push_back(sample(s.grid, "candy", field, {{-INFINITY, 0.0, mat(0)}, {0.0, 0.06, mat(1)}, {0.06, 0.09, mat(2)}}));
+        const TetModel lattice = mesh_lattice(s, table({"candy", "frosting", "foil"}), quiet_lattice());
+        const auto topo0 = topology(lattice);
+        const auto v0 = material_volumes(lattice);
+        TetModel m = lattice;
+        const ImproveOptions o = repair_options();
+        const ImproveStats st = improve_mesh(m, o);
+        SCOPED_TRACE(cells);
+        expect_sound(m);
+        EXPECT_EQ(topology(m), topo0);
+        EXPECT_LT(st.bad_after, st.bad_before);
+        const auto v1 = material_volumes(m);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+    }
+}
+
 }  // namespace
 }  // namespace strata
