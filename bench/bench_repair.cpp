@@ -25,7 +25,10 @@
 // armadillo) and the interfaces' largest distance to the true surfaces in
 // units of h (sampled: vertices, edge midpoints, centroids; armadillo:
 // exact mesh distance, every 7th triangle). Repair's setup, write-back and
-// CPU seconds (all threads) go to stderr.
+// CPU seconds (all threads) go to stderr. BENCH_REPAIR_ONLY=lens,thin runs
+// only the models named; BENCH_REPAIR_IPV=1 turns the volume-preserving
+// placement on in the improve loop (improve_preserve_volume and
+// collapse_preserve_volume).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -210,6 +213,11 @@ Model lens(int cells) {
 }
 
 void run(const Model& md) {
+    // BENCH_REPAIR_ONLY=name,name: only these models
+    if (const char* only = std::getenv("BENCH_REPAIR_ONLY")) {
+        const std::string list = std::string(",") + only + ",";
+        if (list.find("," + md.name + ",") == std::string::npos) return;
+    }
     SamplingOptions so;
     so.resolution = md.cells;
     auto t0 = std::chrono::steady_clock::now();
@@ -244,6 +252,7 @@ void run(const Model& md) {
         ImproveOptions o;
         o.progress = false;
         o.length_scale = h;
+        if (std::getenv("BENCH_REPAIR_IPV")) o.improve_preserve_volume = o.collapse_preserve_volume = true;
         auto t1 = std::chrono::steady_clock::now();
         improve_mesh(m, o);
         const double secs = seconds_since(t1);

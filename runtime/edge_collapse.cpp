@@ -216,6 +216,10 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         }
     }
 
+    // --- volume-preserving placement of w (optional) -----------------------
+    Vec3 w_to = pos[w];
+    if (vlabels.size() == 1 && opt.collapse_preserve_volume) place_for_volume(v, w, vlabels[0], moved, moved_mat, before, delta, w_to);
+
     // --- apply ------------------------------------------------------------
     ++clock;
     touch_star(v);
@@ -226,9 +230,122 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
         const TetParams p = has_params ? params[moved_from[i]] : TetParams{};
         add_tet(moved[i], moved_mat[i], &p);
     }
+    if (w_to != pos[w]) {
+        remember_position(w);
+        pos[w] = w_to;
+        for (int32_t t : star(w)) {
+            quality[t] = score(tets[t]);
+            if (log_touched) changed.push_back(t);
+        }
+    }
     touch_star(w);
     apply_volume(delta);
     ++st.collapses;
+    return true;
+}
+
+bool MeshWork::place_for_volume(int32_t v, int32_t w, Label label, const std::vector<Tet>& moved,
+                                const std::vector<MaterialId>& moved_mat, double before,
+                                std::vector<std::pair<MaterialId, double>>& delta, Vec3& w_to) {
+    // w's star after the collapse: its tets without v, and v's moved ones
+    std::vector<Tet> after_star;
+    std::vector<MaterialId> after_mat;
+    for (int32_t t : star(w)) {
+        if (tet_has(tets[t], v)) continue;
+        after_star.push_back(tets[t]);
+        after_mat.push_back(mat[t]);
+        before = std::min(before, quality[t]);  // they are touched too
+    }
+    after_star.insert(after_star.end(), moved.begin(), moved.end());
+    after_mat.insert(after_mat.end(), moved_mat.begin(), moved_mat.end());
+    // w must lie on this interface only, like v
+    std::vector<Label> wl;
+    labels_of(w, wl);
+    if (wl.size() != 1 || wl[0] != label || after_star.empty()) return false;
+    // The collapse changed the first material's volume by dm; each tet's
+    // volume is affine in w, so moving w by -G dm / |G|^2 (G: that
+    // material's volume gradient at w) gives it back exactly, and the other
+    // side's (the star's total is fixed unless w is on the outer boundary,
+    // where there is no other side).
+    const MaterialId m0 = after_mat[0];
+    double dm = 0;
+    for (const auto& [m, x] : delta)
+        if (m == m0) dm += x;
+    Vec3 grad{0, 0, 0};
+    for (std::size_t i = 0; i < after_star.size(); ++i) {
+        if (after_mat[i] != m0) continue;
+        const Tet& k = after_star[i];
+        const int j = static_cast<int>(std::find(k.begin(), k.end(), w) - k.begin());
+        const Vec3 &a = pos[k[kTetFaces[j][0]]], &b = pos[k[kTetFaces[j][1]]], &c = pos[k[kTetFaces[j][2]]];
+        grad -= cross(b - a, c - a) / 6.0;
+    }
+    const double g2 = dot(grad, grad);
+    if (!(g2 > 0) || dm == 0) return false;
+    const Vec3 old_w = pos[w], to = old_w - grad * (dm / g2);
+    if (length(to - old_w) > tol * h) return false;
+
+    // the plain collapse's minimum over the same tets: the move must not lower it
+    double plain = INFINITY;
+    for (const Tet& k : after_star) plain = std::min(plain, score(k));
+    // the tets around w at `to`: positive, and the minimum no lower
+    std::vector<std::pair<MaterialId, double>> more;
+    pos[w] = to;
+    bool ok = true;
+    double after = INFINITY;
+    for (std::size_t i = 0; i < after_star.size() && ok; ++i) {
+        const double vol = volume(after_star[i]);
+        ok = vol > vol_eps;
+        after = std::min(after, score(after_star[i]));
+    }
+    ok = ok && after >= plain && after >= std::min(before, collapse_floor) && after > before + collapse_gain;
+    // volume: the collapse's change plus the move's
+    if (ok) {
+        for (std::size_t i = 0; i < after_star.size(); ++i) {
+            const double v1 = volume(after_star[i]);
+            pos[w] = old_w;
+            more.push_back({after_mat[i], v1 - volume(after_star[i])});
+            pos[w] = to;
+        }
+        std::vector<std::pair<MaterialId, double>> all = delta;
+        all.insert(all.end(), more.begin(), more.end());
+        ok = volume_ok(all);
+    }
+    // interfaces: w's triangles after the collapse, before and after the move
+    if (ok) {
+        // interface faces around w after the collapse (all of `label`),
+        // each once: from its only tet, or from its lower material's side
+        std::vector<std::array<int32_t, 3>> faces;
+        for (std::size_t i = 0; i < after_star.size(); ++i) {
+            const Tet& k = after_star[i];
+            for (int f = 0; f < 4; ++f) {
+                if (k[f] == w) continue;  // face f (opposite vertex f) does not hold w
+                const std::array<int32_t, 3> fv{k[kTetFaces[f][0]], k[kTetFaces[f][1]], k[kTetFaces[f][2]]};
+                int other = -1;
+                for (std::size_t j = 0; j < after_star.size() && other < 0; ++j)
+                    if (j != i && tet_has(after_star[j], fv[0]) && tet_has(after_star[j], fv[1]) &&
+                        tet_has(after_star[j], fv[2]))
+                        other = static_cast<int>(j);
+                if (other < 0 || after_mat[other] > after_mat[i]) faces.push_back(fv);
+            }
+        }
+        double dw = INFINITY, dv = INFINITY;
+        for (const auto& fv : faces) {
+            std::array<Vec3, 3> n{pos[fv[0]], pos[fv[1]], pos[fv[2]]}, o = n;
+            for (int i = 0; i < 3; ++i)
+                if (fv[i] == w) o[i] = old_w;
+            if (!new_face_ok(o, n, label)) {
+                ok = false;
+                break;
+            }
+            dw = std::min(dw, length(closest_on_triangle(old_w, n[0], n[1], n[2]).point - old_w));
+            dv = std::min(dv, length(closest_on_triangle(pos[v], n[0], n[1], n[2]).point - pos[v]));
+        }
+        ok = ok && !faces.empty() && dw <= tol * h && dv <= tol * h;
+    }
+    pos[w] = old_w;
+    if (!ok) return false;
+    delta.insert(delta.end(), more.begin(), more.end());
+    w_to = to;
     return true;
 }
 

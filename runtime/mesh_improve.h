@@ -111,14 +111,22 @@ struct ImproveOptions {
     // leaves ~20 % more bad tets, but even where repair succeeds a tet may
     // need 20 tries while its neighbours are smoothed a little at a time.
     int repair_max_tries_per_tet = 0;
-    // Repair mode, smoothing a vertex on an interface: after the move
-    // along the interface, remove the displacement's component along the
-    // gradient of the material volume on one side, so the volumes on both
-    // sides stay as they were (exactly: a tet's volume is affine in each
-    // vertex). Sliding alone cuts volume off convex sides (the new
-    // triangles are chords of the original interface). Not used by the
-    // improve loop, whose results it would change.
+    // Volume-preserving placement of interface vertices. Smoothing: after
+    // the move along the interface, remove the displacement's component
+    // along the gradient of the material volume on one side, so the
+    // volumes on both sides stay as they were (exactly: a tet's volume is
+    // affine in each vertex). Sliding alone shrinks convex materials (the
+    // new triangles are chords). Default on in repair mode, off in the
+    // improve loop (whose results it changes; opt in).
     bool repair_preserve_volume = true;
+    bool improve_preserve_volume = false;
+    // Collapsing v -> w on one interface (either mode): then move w along
+    // that gradient to give back the volume the collapse cut off, if the
+    // moved w passes every check and lowers no score (else w stays). Off by
+    // default: on the unwarped spheres it cuts repair's volume drift from
+    // 0.018 % to 0.011 % but leaves 5 bad tets instead of 0 (w leaves the
+    // interface by up to tol * h).
+    bool collapse_preserve_volume = false;
 };
 
 struct ImproveStats {

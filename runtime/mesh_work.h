@@ -150,6 +150,14 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
+    // Volume-preserving placement (see ImproveOptions): smoothing removes
+    // the displacement's component along the volume gradient; a collapse
+    // v -> w on one interface moves w to give the volume it cut off back,
+    // if that passes every check (else w stays).
+    bool preserve_volume() const { return repair ? opt.repair_preserve_volume : opt.improve_preserve_volume; }
+    bool place_for_volume(int32_t v, int32_t w, Label label, const std::vector<Tet>& moved,
+                          const std::vector<MaterialId>& moved_mat, double before,
+                          std::vector<std::pair<MaterialId, double>>& delta, Vec3& w_to);
 
 private:
     // What is known about a vertex, made on first use.

@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <queue>
 
 #include "runtime/dihedral_score.h"
 #include "runtime/mesh_work.h"
+#include "runtime/progress.h"
 
 namespace strata::improve {
 
@@ -95,6 +97,12 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
                                         ? static_cast<std::size_t>(options.repair_max_actions_per_tet) * st.bad_before
                                         : SIZE_MAX;
     std::size_t actions = 0;
+    std::unique_ptr<Progress> bar;  // counts the input's bad tets as they come up (or go)
+    std::vector<char> counted;
+    if (options.progress) {
+        bar = std::make_unique<Progress>("repairing slivers", st.bad_before);
+        counted.assign(n0, 0);
+    }
     std::vector<uint8_t> fails(n0, 0);
     const int max_fails = options.repair_max_tries_per_tet > 0 ? std::min(options.repair_max_tries_per_tet, 255) : 256;
     auto consider = [&](int32_t x) {
@@ -107,6 +115,10 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
         const auto [q, t] = queue.top();
         queue.pop();
         queued[t] = 0;
+        if (bar && t < n0 && !counted[t]) {
+            counted[t] = 1;
+            bar->advance();
+        }
         if (!w.alive[t] || !(w.quality[t] < below)) continue;
         if (q != w.quality[t]) {  // reshaped since it was queued
             consider(t);
@@ -129,6 +141,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
         }
     }
 
+    bar.reset();
     if (actions == 0) {  // nothing could be done: the model gets its arrays back as they were
         w.give_back(model);
         st.bad_after = st.bad_before;

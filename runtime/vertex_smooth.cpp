@@ -100,7 +100,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // other side's: the star's total is fixed unless v is on the outer
     // boundary, where there is only one material).
     Vec3 grad{0, 0, 0};
-    if (surface && repair && opt.repair_preserve_volume) {
+    if (surface && preserve_volume()) {
         const MaterialId m0 = mat[star(v)[0]];
         for (int32_t t : star(v)) {
             if (mat[t] != m0) continue;

@@ -487,5 +487,64 @@ TEST(SliverRepair, WavyThinLayersStayConforming) {
     }
 }
 
+// Volume-preserving collapses: collapsing v -> w along an interface moves
+// w so that every material keeps its volume (to rounding), unless the moved
+// w fails a check, when w stays and the collapse is the plain one.
+TEST(SliverRepair, InterfaceCollapsesKeepMaterialVolumes) {
+    TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
+    // interface edges: both ends on the same single interface
+    std::vector<std::pair<int32_t, int32_t>> edges;
+    {
+        improve::MeshWork w(lattice, repair_options());
+        std::vector<improve::Label> lv, lw;
+        for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && edges.size() < 400; ++v) {
+            w.labels_of(v, lv);
+            if (lv.size() != 1) continue;
+            for (int32_t t : w.star(v))
+                for (int32_t x : w.tets[t]) {
+                    if (x == v) continue;
+                    w.labels_of(x, lw);
+                    if (lw == lv) edges.push_back({v, x});
+                }
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    int kept = 0, plain = 0;
+    for (const auto& [v, x] : edges) {
+        std::vector<double> change[2];
+        Vec3 moved_to[2];
+        for (int preserve = 0; preserve < 2; ++preserve) {
+            TetModel m = lattice;
+            ImproveOptions o = repair_options();
+            o.collapse_preserve_volume = preserve;
+            o.volume_tolerance = 1.0;  // no budget in the way: measure what collapsing does
+            improve::MeshWork w(m, o);
+            auto volumes = [&] {
+                std::vector<double> vol(3, 0.0);
+                for (std::size_t t = 0; t < w.tets.size(); ++t)
+                    if (w.alive[t]) vol[w.mat[t]] += w.volume(w.tets[t]);
+                return vol;
+            };
+            const auto before = volumes();
+            ImproveStats st;
+            if (!w.try_collapse(v, x, st)) break;
+            const auto after = volumes();
+            for (int k = 0; k < 3; ++k) change[preserve].push_back((after[k] - before[k]) / before[k]);
+            moved_to[preserve] = w.pos[x];
+        }
+        if (change[1].empty()) continue;
+        ASSERT_EQ(change[0].size(), 3u);  // the plain collapse is allowed whenever the preserving one is
+        if (moved_to[1] != moved_to[0]) {
+            ++kept;
+            for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(change[1][k]), 1e-12) << "material " << k;
+        } else {
+            ++plain;
+            for (int k = 0; k < 3; ++k) EXPECT_EQ(change[1][k], change[0][k]);
+        }
+    }
+    EXPECT_GE(kept, 5) << plain << " plain collapses";
+}
+
 }  // namespace
 }  // namespace strata
