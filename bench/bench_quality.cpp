@@ -33,7 +33,8 @@
 // deterministic: counts vary by a few % from run to run.
 //
 // Environment: BENCH_QUALITY_NO_IMPROVE / _NO_SIMPLIFY / _NO_TETGEN / _NO_CGAL
-// skip rows; BENCH_QUALITY_WORST=n prints the n worst tets of each row;
+// skip rows; BENCH_CGAL_MATCH=lattice matches CGAL to the lattice row (the
+// default pipeline); BENCH_QUALITY_WORST=n prints the n worst tets of each row;
 // experiments: BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
 // bound and facet angle, BENCH_CGAL_EXACT=1 gives CGAL the exact mesh
 // distance instead of the samples (armadillo; far slower).
@@ -372,7 +373,11 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         double volume = 0;
         for (int32_t t = 0; t < lattice.num_tets(); ++t) volume += lattice.tet_volume(t);
         long ref[2];
-        for (int c = 0; c < 2; ++c) ref[c] = run_cgal_rows(name, improved_tets, volume, cgal, c, extra, rows);
+        // BENCH_CGAL_MATCH=lattice: match CGAL's count to the lattice row
+        // (the default pipeline) instead of lattice+improve's
+        const char* match = std::getenv("BENCH_CGAL_MATCH");
+        const std::size_t target = (match && std::string(match) == "lattice") ? lattice.tets.size() : improved_tets;
+        for (int c = 0; c < 2; ++c) ref[c] = run_cgal_rows(name, target, volume, cgal, c, extra, rows);
         for (int c = 0; c < 2; ++c)
             if (ref[c] >= 0)
                 for (Row& r : rows) r.vs_cgal[c] = r.tets_per_second() / rows[ref[c]].tets_per_second();

@@ -59,7 +59,7 @@ private:
     LayerSpec layer(const DValue& value, bool* interior);
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
-    void finish_mesh(TetModel& model, const Node& node, const std::string& name);
+    void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h);
 
     const lang::Program& program_;
     const RunOptions& options_;
@@ -165,7 +165,9 @@ std::string Realizer::mesher_of(const Node& node) const {
     return options_.mesher.empty() ? "lattice" : options_.mesher;
 }
 
-void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name) {
+// h: the lattice spacing (the tolerances of improvement and repair are in h;
+// estimating it from cut-heavy models comes out too small).
+void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h) {
     std::size_t target = options_.tets;
     if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
     const std::string mesher = mesher_of(node);
@@ -178,6 +180,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         ImproveOptions o;
         o.target_tets = target;
         o.progress = options_.verbosity > 0;
+        o.length_scale = h;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(model, o); });
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
@@ -191,6 +194,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.progress = false;
         o.repair_below_dihedral_deg = 12;
         o.repair_above_dihedral_deg = 162;
+        o.length_scale = h;
         TetModel repaired = model;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
         if (!check_model(repaired).conforming()) {
@@ -226,7 +230,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         lattice.adaptive = mesher_of(node) == "adaptive";
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
-        finish_mesh(model, node, name);
+        finish_mesh(model, node, name, sampled.grid.h);
         if (options_.verbosity > 1)
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
                         std::to_string(sampled.grid.ny) + "x" + std::to_string(sampled.grid.nz) + ", " +
