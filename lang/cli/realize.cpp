@@ -140,9 +140,6 @@ std::vector<LayeredVolume> Realizer::volumes(const DValue& value) {
     return result;
 }
 
-// Paper §4.4 after the lattice: TetGen on its interfaces, or improvement and
-// simplification toward a tet count. A volume's own tets/mesher win over the
-// command line's.
 // The mesher of a volume: its own, or (precedence) the first of its volumes
 // that names one, else --mesher, else lattice.
 std::string Realizer::named_mesher(const Node& node) const {
@@ -165,8 +162,11 @@ std::string Realizer::mesher_of(const Node& node) const {
     return options_.mesher.empty() ? "lattice" : options_.mesher;
 }
 
-// h: the lattice spacing (the tolerances of improvement and repair are in h;
-// estimating it from cut-heavy models comes out too small).
+// Paper §4.4 after the lattice: TetGen on its interfaces, improvement and
+// simplification toward a tet count, or (--repair) repair of the bad tets. A
+// volume's own tets/mesher win over the command line's. h: the lattice
+// spacing (the tolerances are in h; estimating it from cut-heavy models
+// comes out too small).
 void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h) {
     std::size_t target = options_.tets;
     if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
