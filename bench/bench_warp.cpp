@@ -44,6 +44,9 @@ MaterialTable table(const std::vector<std::string>& names) {
     return t;
 }
 
+double last_seconds = 0;  // of the five-tet "warp 0.30" row (else the first): the coarse BCC row's baseline
+std::size_t last_tets = 0;
+
 // error(model) -> {volume error, interface distance / h}
 using Errors = std::function<std::pair<double, double>(const TetModel&)>;
 
@@ -71,6 +74,15 @@ std::vector<Config> configs(const std::vector<double>& alphas, double h) {
         lo.adaptive_accuracy = 0.02 * h;
         out.push_back({"adapt.02+rep12", lo, 12.0});
     }
+    {
+        // body-centred cubic background lattice (12 tets a cell), same warp
+        LatticeOptions lo;
+        lo.progress = false;
+        lo.kind = LatticeKind::Bcc;
+        out.push_back({"bcc warp 0.30", lo});
+        lo.warp_centres = false;
+        out.push_back({"bcc, fixed ctr", lo});
+    }
     for (double acc : {0.0, 0.02, 0.05, 0.1}) {
         LatticeOptions lo;
         lo.progress = false;
@@ -83,11 +95,9 @@ std::vector<Config> configs(const std::vector<double>& alphas, double h) {
     return out;
 }
 
-void run(const char* name, const SampledScene& ss, const MaterialTable& mt, const std::vector<double>& alphas,
-         const Errors& errors) {
-    double base = 0;
-    std::size_t base_tets = 0;
-    for (const Config& cfg : configs(alphas, ss.grid.h)) {
+void run(const char* name, const SampledScene& ss, const MaterialTable& mt, const std::vector<Config>& cfgs,
+         const Errors& errors, double base = 0, std::size_t base_tets = 0) {
+    for (const Config& cfg : cfgs) {
         const LatticeOptions& lo = cfg.options;
         LatticeStats st;
         auto t0 = std::chrono::steady_clock::now();
@@ -109,6 +119,7 @@ void run(const char* name, const SampledScene& ss, const MaterialTable& mt, cons
                     100 * ve, hd, st.warped, st.warp_candidates, st.warp_refused_pinch, st.warp_refused_inversion,
                     st.warp_refused_incomplete);
         std::fflush(stdout);
+        if (cfg.label == "warp 0.30" || last_tets == 0) last_seconds = s, last_tets = m.tets.size();
     }
 }
 
@@ -122,7 +133,8 @@ int main(int argc, char** argv) {
     if (alphas.empty()) alphas = {0, 0.2, 0.25, 0.3, 0.35};
     std::printf("| model     | lattice        |     tets (vs first) |      s | vs first | min dih | max dih | <10 deg | mean RR | conf | vol err | Hausdorff | warps |\n");
     std::printf("|-----------|----------------|---------------------|--------|----------|---------|---------|---------|---------|------|---------|-----------|-------|\n");
-    {
+    double fine_h = 0;  // interface distances in units of the first spheres run's spacing
+    auto spheres = [&](int n, const char* name, const std::vector<Config>& cfgs, double base, std::size_t base_tets) {
         Scene scene;
         scene.materials = table({"crust", "mantle", "core"});
         LayeredVolume v;
@@ -131,11 +143,11 @@ int main(int argc, char** argv) {
         v.interior = {LayerSpec{mat(0), 0.2, false}, LayerSpec{mat(1), 0.3, false}, LayerSpec{mat(2), 0, true}};
         scene.precedence.push_back(v);
         SamplingOptions so;
-        so.resolution = cells;
+        so.resolution = n;
         SampledScene ss = sample_scene(scene, so);
-        const double h = ss.grid.h;
+        if (fine_h == 0) fine_h = ss.grid.h;
         const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
-        run("spheres", ss, scene.materials, alphas, [&](const TetModel& m) {
+        run(name, ss, scene.materials, cfgs.empty() ? configs(alphas, ss.grid.h) : cfgs, [&](const TetModel& m) {
             std::vector<double> vol(3, 0.0);
             for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
             double ve = 0;
@@ -149,8 +161,23 @@ int main(int argc, char** argv) {
                         worst = std::max(worst, std::abs(length(p) - r));
                 }
             }
-            return std::make_pair(ve, worst / h);
-        });
+            // in units of the finer lattice's spacing (comparable rows)
+            return std::make_pair(ve, worst / fine_h);
+        }, base, base_tets);
+    };
+    spheres(cells, "spheres", {}, 0, 0);
+    {
+        // BCC at about the five-tet lattice's tet count: (5/12)^(1/3) of the
+        // resolution (Hausdorff still in units of the finer h)
+        const int coarse = static_cast<int>(std::lround(cells * std::cbrt(5.0 / 12.0)));
+        LatticeOptions lo;
+        lo.progress = false;
+        lo.kind = LatticeKind::Bcc;
+        char name[32];
+        std::snprintf(name, sizeof name, "sph %d", coarse);
+        const double b = last_seconds;
+        const std::size_t bt = last_tets;
+        spheres(coarse, name, {{"bcc warp 0.30", lo}}, b, bt);
     }
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     if (arm_cells > 0 && std::filesystem::exists(arm)) {
@@ -177,7 +204,7 @@ int main(int argc, char** argv) {
         TetModel ref = mesh_lattice(ss, scene.materials, lo);
         std::vector<double> vol0(2, 0.0);
         for (int32_t t = 0; t < ref.num_tets(); ++t) vol0[ref.tet_material[t]] += ref.tet_volume(t);
-        run("armadillo", ss, scene.materials, alphas, [&](const TetModel& m) {
+        run("armadillo", ss, scene.materials, configs(alphas, h), [&](const TetModel& m) {
             std::vector<double> vol(2, 0.0);
             for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
             double ve = std::max(std::abs(vol[0] - vol0[0]) / vol0[0], std::abs(vol[1] - vol0[1]) / vol0[1]);

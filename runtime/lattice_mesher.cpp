@@ -24,6 +24,7 @@
 #include <cmath>
 #include <memory>
 
+#include "runtime/bcc_lattice.h"
 #include "runtime/errors.h"
 #include "runtime/progress.h"
 #include "runtime/graded_lattice.h"
@@ -144,6 +145,8 @@ private:
 
     void setup_volumes();
     void generate_lattice_tets();
+    void generate_bcc_tets();
+    bool cell_is_air(const int32_t* corner) const;
     void generate_adaptive_tets();
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
     void cut_level(int w, double level);
@@ -166,6 +169,7 @@ private:
     LatticeOptions opt_;
     Grid g_;
     int32_t G_ = 0;
+    int32_t warpable_ = 0;  // ids below are warpable: lattice points (and Bcc cell centres)
     int nvol_ = 0;
     std::vector<VolumeInfo> vols_;
     std::vector<const LayerRange*> range_by_tag_;
@@ -275,21 +279,7 @@ void Mesher::generate_lattice_tets() {
                 int32_t corner[8];
                 for (int q = 0; q < 8; ++q)
                     corner[q] = static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)));
-                bool air = true;
-                for (int w = 0; w < nvol_ && air; ++w) {
-                    double mn = INFINITY, mx = -INFINITY;
-                    for (int q = 0; q < 8; ++q) {
-                        double x = value(corner[q], w);
-                        mn = std::min(mn, x), mx = std::max(mx, x);
-                    }
-                    // Warping needs complete stars around the vertices it
-                    // moves: keep the cells next to a level too.
-                    const double margin = vols_[w].eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
-                    for (double L : vols_[w].levels)
-                        if (L >= mn - margin && L <= mx + margin) air = false;
-                    if (air && substance_key(w, range_of(w, mn)) >= 0) air = false;
-                }
-                if (air) continue;
+                if (cell_is_air(corner)) continue;
                 int p = (i + j + k) & 1;
                 for (const auto& tt : kCube.tet[p]) {
                     ch.tets.push_back(Tet{corner[tt[0]], corner[tt[1]], corner[tt[2]], corner[tt[3]]});
@@ -298,6 +288,70 @@ void Mesher::generate_lattice_tets() {
             }
         if (progress_) progress_->advance();
     });
+    for (const auto& ch : chunks_) st_.lattice_tets += ch.tets.size();
+}
+
+// The background lattice keeps a cell unless it is air: no volume gives a
+// material there and no level is near (warping needs complete stars
+// around the vertices it moves: keep the cells next to a level too).
+bool Mesher::cell_is_air(const int32_t* corner) const {
+    for (int w = 0; w < nvol_; ++w) {
+        double mn = INFINITY, mx = -INFINITY;
+        for (int q = 0; q < 8; ++q) {
+            double x = value(corner[q], w);
+            mn = std::min(mn, x), mx = std::max(mx, x);
+        }
+        const double margin = vols_[w].eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
+        for (double L : vols_[w].levels)
+            if (L >= mn - margin && L <= mx + margin) return false;
+        if (substance_key(w, range_of(w, mn)) >= 0) return false;
+    }
+    return true;
+}
+
+// BCC lattice (bcc_lattice.h): the kept cells' centres are appended as new
+// vertices, values the mean of the cell's 8 corner samples (the trilinear
+// interpolant at the centre), for every volume.
+void Mesher::generate_bcc_tets() {
+    const int cx = g_.nx - 1, cy = g_.ny - 1, cz = g_.nz - 1;
+    const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
+    std::vector<uint8_t> kept(ncells, 0);
+    tbb::parallel_for(0, cz, [&](int k) {
+        for (int j = 0; j < cy; ++j)
+            for (int i = 0; i < cx; ++i) {
+                int32_t corner[8];
+                for (int q = 0; q < 8; ++q)
+                    corner[q] = static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)));
+                kept[(static_cast<std::size_t>(k) * cy + j) * cx + i] = !cell_is_air(corner);
+            }
+    });
+    std::size_t nkept = 0;
+    for (uint8_t b : kept) nkept += b;
+    if (static_cast<std::size_t>(G_) + nkept >= static_cast<std::size_t>(INT32_MAX) / 2)
+        throw RuntimeError(ErrorKind::Resource, "the BCC lattice needs more than 2^30 vertices; lower the resolution");
+    std::vector<int32_t> centre;
+    detail::number_bcc_centres(kept, G_, centre);
+    std::vector<uint8_t>().swap(kept);
+    npos_.resize(nkept);
+    nval_.resize(nkept * nvol_);
+    tbb::parallel_for(0, cz, [&](int k) {
+        for (int j = 0; j < cy; ++j)
+            for (int i = 0; i < cx; ++i) {
+                const int32_t c = centre[(static_cast<std::size_t>(k) * cy + j) * cx + i];
+                if (c < 0) continue;
+                const std::size_t r = static_cast<std::size_t>(c - G_);
+                npos_[r] = g_.point(i, j, k) + Vec3{0.5 * g_.h, 0.5 * g_.h, 0.5 * g_.h};
+                for (int w = 0; w < nvol_; ++w) {
+                    double sum = 0;
+                    for (int q = 0; q < 8; ++q)
+                        sum += value(static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))), w);
+                    nval_[r * nvol_ + w] = sum / 8;
+                }
+            }
+    });
+    if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(nkept);
+    detail::bcc_lattice_tets(g_.nx, g_.ny, g_.nz, centre, std::max(1, 4096 / std::max(cx, 1)), chunks_);
+    if (progress_) progress_->advance(chunks_.size());
     for (const auto& ch : chunks_) st_.lattice_tets += ch.tets.size();
 }
 
@@ -453,7 +507,7 @@ void Mesher::cut_level(int w, double level) {
 
 void Mesher::warp_level(int w, double level) {
     detail::WarpAccess acc;
-    acc.warpable_below = G_;
+    acc.warpable_below = warpable_;
     acc.position = [&](int32_t v) { return position(v); };
     acc.crossing = [&](int32_t a, int32_t b) {
         const double va = value(a, w);
@@ -496,7 +550,7 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return static_cast<std::size_t>(it - keys.begin());
     };
     detail::WarpAccess acc;
-    acc.warpable_below = G_;
+    acc.warpable_below = warpable_;
     acc.position = [&](int32_t v) { return position(v); };
     acc.crossing = [&](int32_t a, int32_t b) {
         const std::size_t r = find(a, b);
@@ -742,6 +796,7 @@ TetModel Mesher::run(LatticeStats* stats) {
         throw RuntimeError(ErrorKind::Resource, "the lattice has " + std::to_string(g_.size()) +
                                                     " vertices, more than the mesher can index; lower the resolution");
     G_ = static_cast<int32_t>(g_.size());
+    warpable_ = G_;
     setup_volumes();
     std::size_t nlevels = 0;
     for (auto& v : vols_) nlevels += v.levels.size();
@@ -756,7 +811,8 @@ TetModel Mesher::run(LatticeStats* stats) {
             static_cast<std::size_t>(g_.nz - 1) *
             ((g_.ny - 1 + std::max(1, 4096 / (g_.nx - 1)) - 1) / std::max(1, 4096 / (g_.nx - 1)));
         if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", nchunks * (2 + nlevels + nproc));
-        generate_lattice_tets();
+        if (opt_.kind == LatticeKind::Bcc) generate_bcc_tets();
+        else generate_lattice_tets();
     }
     for (int w = 0; w < nvol_; ++w)
         for (double L : vols_[w].levels) cut_level(w, L);

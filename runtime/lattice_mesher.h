@@ -14,6 +14,12 @@
 
 namespace strata {
 
+// The background lattice's tets: five per cube (corner-sharing tets of
+// radius ratio 0.732 around a regular one, mean 0.786), or body-centred
+// cubic (runtime/bcc_lattice.h: a centre vertex per cell, 12 congruent tets
+// of radius ratio 0.949 per cell, dihedral angles 60 and 90 degrees).
+enum class LatticeKind { Five, Bcc };
+
 struct LatticeOptions {
     // Field values within snap * h of a level count as on the level (the cut
     // then passes through the vertex instead of making a sliver next to it),
@@ -41,6 +47,11 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
+    // Background lattice of the uniform (non-adaptive) path.
+    LatticeKind kind = LatticeKind::Five;
+    // Bcc: the cell centres may warp onto levels too (they lie on no
+    // interface before the cuts).
+    bool warp_centres = true;
     // Where a level crosses a coarse tet, the tet may stay coarse if the
     // linear interpolant of its vertices is within this distance (field
     // units) of every sample inside it, for every volume crossing there;
@@ -60,7 +71,7 @@ struct LatticeOptions {
 };
 
 struct LatticeStats {
-    std::size_t lattice_tets = 0;     // background tets: five per non-air cell, or the adaptive lattice's
+    std::size_t lattice_tets = 0;     // background tets: five (Bcc: 12) per non-air cell, or the adaptive lattice's
     std::size_t levels_cut = 0;       // level passes run
     std::size_t procedural_passes = 0;
     std::size_t crossing_vertices = 0;
