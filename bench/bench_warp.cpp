@@ -6,7 +6,11 @@
 //   bench_warp [cells] [armadillo_cells] [alphas...]
 //
 // Spheres: r = 1, 0.8, 0.5 in one volume (interior layers), `cells` along
-// [-1.1, 1.1] (default 64). Armadillo (if /work/shared/data is there): a
+// [-1.1, 1.1] (default 64), then a BCC row at (5/12)^(1/3) of the
+// resolution (about the tet count of the five-tet lattice; Hausdorff in
+// units of the finer spacing, times against the five-tet "warp 0.30" row
+// if it ran). Rows "bcc": LatticeKind::Bcc, centres warping or fixed.
+// Armadillo (if /work/shared/data is there): a
 // skin of 3 % of its size over a core, `armadillo_cells` (default 96).
 #include <chrono>
 #include <cmath>

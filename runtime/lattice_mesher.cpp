@@ -310,8 +310,14 @@ bool Mesher::cell_is_air(const int32_t* corner) const {
 }
 
 // BCC lattice (bcc_lattice.h): the kept cells' centres are appended as new
-// vertices, values the mean of the cell's 8 corner samples (the trilinear
-// interpolant at the centre), for every volume.
+// vertices. Their values, for every volume, are tricubic interpolants of the
+// 4x4x4 samples around (tensor product of the cubic through four points at
+// its midpoint, weights (-1, 9, 9, -1) / 16; O(h^4)), limited to the range
+// of the cell's 8 corners; the trilinear one (mean of the corners) in the
+// lattice's boundary cells and where the stencil holds a clamped sample. The trilinear interpolant of a convex field like
+// a distance is biased (interfaces moved inward): on nested spheres the
+// cubic values halve the volume error and the interface distance
+// (bench_warp), below the five-tet lattice's.
 void Mesher::generate_bcc_tets() {
     const int cx = g_.nx - 1, cy = g_.ny - 1, cz = g_.nz - 1;
     const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
@@ -341,11 +347,36 @@ void Mesher::generate_bcc_tets() {
                 if (c < 0) continue;
                 const std::size_t r = static_cast<std::size_t>(c - G_);
                 npos_[r] = g_.point(i, j, k) + Vec3{0.5 * g_.h, 0.5 * g_.h, 0.5 * g_.h};
+                // the 4x4x4 stencil fits inside the lattice
+                const bool cubic = i > 0 && j > 0 && k > 0 && i + 2 < g_.nx && j + 2 < g_.ny && k + 2 < g_.nz;
                 for (int w = 0; w < nvol_; ++w) {
-                    double sum = 0;
-                    for (int q = 0; q < 8; ++q)
-                        sum += value(static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))), w);
-                    nval_[r * nvol_ + w] = sum / 8;
+                    double sum = 0, lo = INFINITY, hi = -INFINITY;
+                    for (int q = 0; q < 8; ++q) {
+                        const double x =
+                            value(static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))), w);
+                        sum += x, lo = std::min(lo, x), hi = std::max(hi, x);
+                    }
+                    double x = sum / 8;
+                    if (cubic) {
+                        // cubic interpolation at the midpoint along each axis
+                        static const double W[4] = {-1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16};
+                        double c3 = 0;
+                        bool exact = true;  // no sample of the stencil was clamped
+                        const VolumeInfo& vi = vols_[w];
+                        for (int c = 0; c < 4; ++c)
+                            for (int b = 0; b < 4; ++b)
+                                for (int a = 0; a < 4; ++a) {
+                                    const std::size_t at = g_.index(i - 1 + a, j - 1 + b, k - 1 + c);
+                                    c3 += W[a] * W[b] * W[c] * vi.samples[at];
+                                    if (!vi.clamped.empty() && !(vi.samples[at] == vi.sv->values[at])) exact = false;
+                                }
+                        // A stencil reaching a sampler's clamped far field
+                        // (+-inf beyond its band) would overshoot wildly:
+                        // trilinear there. Else within the corners' range,
+                        // so the centre crosses no level its corners don't.
+                        if (exact) x = std::clamp(c3, lo, hi);
+                    }
+                    nval_[r * nvol_ + w] = x;
                 }
             }
     });

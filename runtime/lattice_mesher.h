@@ -47,7 +47,11 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
-    // Background lattice of the uniform (non-adaptive) path.
+    // Background lattice of the uniform path (ignored when adaptive). Bcc
+    // has 12 tets a cell against 5 (about 2.3x the tets at the same
+    // resolution, 1.7x the time), higher quality and, with its centres'
+    // tricubic values, smaller interface errors; at (5/12)^(1/3) of the
+    // resolution it has the five-tet tet count (bench/bench_warp.cpp).
     LatticeKind kind = LatticeKind::Five;
     // Bcc: the cell centres may warp onto levels too (they lie on no
     // interface before the cuts).

@@ -169,10 +169,10 @@ TEST(BccLattice, MesherKeepsTheCellsOfTheFiveTetPath) {
     LatticeOptions five = o;
     five.kind = LatticeKind::Five;
     const double want = ball_volume(0.8), err5 = std::abs(material_volumes(mesh_lattice(s, table({"ball"}), five))[0] - want);
-    // the centres' values are trilinear interpolants, biased for a convex
-    // field like this one: a little more error than the five-tet lattice
-    // (measured 3.3 % against 2.6 % at this coarse spacing)
-    EXPECT_LT(std::abs(material_volumes(m)[0] - want), err5 + 0.01 * want);
+    // the centres' tricubic values make the error smaller than the
+    // five-tet lattice's (measured 1.3 % against 2.6 % at this spacing;
+    // 3.3 % with trilinear centre values)
+    EXPECT_LT(std::abs(material_volumes(m)[0] - want), err5);
 }
 
 const double kWant[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
@@ -212,14 +212,44 @@ TEST(BccLattice, NestedSpheresReachMeanRadiusRatioOfPointEight) {
     EXPECT_LT(qa.mean_radius_ratio, 0.8);
     EXPECT_GE(qb.mean_radius_ratio, 0.8);
     // BCC tets (60..90 degrees) warped at 0.3 then cut. Measured here:
-    // 16.4 / 156.4 degrees, mean radius ratio 0.875 (five-tet: 0.722);
+    // 16.6 / 150.6 degrees, mean radius ratio 0.874 (five-tet: 0.722);
     // on bench_warp's spheres at 24..64 cells 15.7..16.6 / 147..149. The
     // bounds leave a margin, and are tighter than the five-tet test's 12 / 162.
     EXPECT_GE(qb.min_dihedral_deg, 14.0);
     EXPECT_LE(qb.max_dihedral_deg, 160.0);
     EXPECT_EQ(count_tets_below_dihedral(b, 10), 0u);
-    EXPECT_LT(worst_volume_error(b), worst_volume_error(a) + 0.003);
+    // tricubic centre values: measured 0.54 % against the five-tet 1.15 %
+    EXPECT_LT(worst_volume_error(b), 0.75 * worst_volume_error(a));
     EXPECT_LT(worst_interface_distance(b), 0.1 * h);
+}
+
+TEST(BccLattice, ClampedFarFieldValuesMakeNoSpuriousCrossings) {
+    // A sampler's +inf beyond a narrow band is clamped far beyond the
+    // levels; a centre's cubic stencil reaching such samples would overshoot
+    // to the other side of the level (the mesher then uses the trilinear
+    // value).
+    SampledScene s;
+    s.grid = cube_grid(1.1, 16);
+    const double h = s.grid.h, band = 1.5 * h;
+    s.volumes.push_back(sample(s.grid, "ball", [&](const Vec3& p) {
+        const double d = length(p) - 0.7;
+        return d > band ? INFINITY : d;
+    }, {{-INFINITY, 0.0, mat(0)}}));
+    LatticeOptions o = quiet_lattice();
+    o.kind = LatticeKind::Bcc;
+    const TetModel m = mesh_lattice(s, table({"ball"}), o);
+    EXPECT_EQ(conformity_problems(m), "");
+    // every real crossing is in a cell the sphere passes through
+    std::size_t far = 0;
+    for (const Vec3& p : m.positions) far += length(p) > 0.7 + std::sqrt(3.0) * h;
+    EXPECT_EQ(far, 0u);
+    LatticeOptions five = o;
+    five.kind = LatticeKind::Five;
+    const double want = ball_volume(0.7), err5 = std::abs(material_volumes(mesh_lattice(s, table({"ball"}), five))[0] - want);
+    // near the band's edge the centres fall back to trilinear values, a
+    // little less accurate than the five-tet lattice here (2.8 % against
+    // 2.1 %); a cubic stencil over the clamped samples gave 21 %
+    EXPECT_LT(std::abs(material_volumes(m)[0] - want), err5 + 0.01 * want);
 }
 
 TEST(BccLattice, SameModelForAnyThreadCount) {
