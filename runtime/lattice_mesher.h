@@ -52,7 +52,7 @@ struct LatticeOptions {
     // resolution, 1.7x the time), higher quality and, with its centres'
     // tricubic values, smaller interface errors; at (5/12)^(1/3) of the
     // resolution it has the five-tet tet count (bench/bench_warp.cpp).
-    LatticeKind kind = LatticeKind::Five;
+    LatticeKind kind = LatticeKind::Bcc;
     // Bcc: the cell centres may warp onto levels too (they lie on no
     // interface before the cuts).
     bool warp_centres = true;

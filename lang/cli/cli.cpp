@@ -76,7 +76,7 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [--improve] [--repair] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
+    "                  [--no-native] [--improve] [--repair] [--lattice bcc|five] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
     "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
     "Evaluates the scripts, builds the volumetric model, applies the operations\n"
@@ -94,6 +94,8 @@ const char* kRunHelp =
     "  --no-native          do not compile the script's C++ functions\n"
     "  --improve            improve the tets' shape after meshing (flips, collapses, smoothing)\n"
     "  --repair             only repair the tets under 12 or over 162 degrees (fast, local)\n"
+    "  --lattice KIND       background lattice: bcc (default: 12 tets a cell, better shaped)\n"
+    "                       or five (five tets a cube, 2.3x fewer tets at the same resolution)\n"
     "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
     "  --mesher NAME        lattice (default), adaptive or tetgen, unless a volume sets mesher\n"
     "  -q, --quiet          errors only; -v, --verbose: progress and timings\n"
@@ -382,6 +384,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                               {"--mesher", "", true},
                               {"--improve", "", false},
                               {"--repair", "", false},
+                              {"--lattice", "", true},
                               {"--quiet", "-q", false},
                               {"--verbose", "-v", false},
                               {"--diagnostics", "", true},
@@ -404,6 +407,14 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (auto t = a.last("--tets")) run.tets = parse_count("--tets", *t, 1);
     run.improve = a.has("--improve");
     run.repair = a.has("--repair");
+    if (auto l = a.last("--lattice")) {
+        if (*l != "bcc" && *l != "five") {
+            std::string close = lang::closest_match(*l, {"bcc", "five"});
+            throw UsageError{"--lattice: unknown lattice '" + *l + "'; use bcc or five",
+                             close.empty() ? "" : "did you mean '" + close + "'?"};
+        }
+        run.lattice = *l;
+    }
     if (auto m = a.last("--mesher")) {
         if (*m != "lattice" && *m != "adaptive" && *m != "tetgen") {
             std::string close = lang::closest_match(*m, {"lattice", "adaptive", "tetgen"});

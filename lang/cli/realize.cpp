@@ -174,6 +174,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
     if (mesher == "tetgen") {
         TetgenOptions o;
         o.target_tets = target;
+        o.length_scale = h;
         o.progress = options_.verbosity > 0;
         model = guarded(node.range, [&] { return mesh_tetgen(model, o); });
     } else if (target > 0 || options_.improve) {
@@ -228,6 +229,8 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
         lattice.adaptive = mesher_of(node) == "adaptive";
+        if (options_.lattice == "five") lattice.kind = LatticeKind::Five;
+        if (options_.lattice == "bcc") lattice.kind = LatticeKind::Bcc;
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
         finish_mesh(model, node, name, sampled.grid.h);

@@ -324,6 +324,31 @@ TEST(RealizeMeshers, DefaultLatticeHasBoundedAnglesAndAdaptiveIsSmaller) {
     }
 }
 
+TEST(RealizeMeshers, BccLatticeIsTheDefaultAndFiveIsAChoice) {
+    auto dir = temp_dir("lattice-kind");
+    write_file(dir / "s.vol", kShells);
+    for (const char* k : {"", "--lattice bcc", "--lattice five"}) {
+        auto r = run_strata(std::string("run s.vol --resolution 24 -q ") + k + " -o " +
+                                (*k ? std::string(k).substr(10) : std::string("default")) + ".vtu",
+                            dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    auto d = run_strata("info default.vtu --json", dir), b = run_strata("info bcc.vtu --json", dir),
+         f = run_strata("info five.vtu --json", dir);
+    EXPECT_EQ(tets_of(d.out), tets_of(b.out));
+    // 12 tets a cell against 5; BCC's tets are the better shaped
+    EXPECT_GT(tets_of(b.out), 1.8 * tets_of(f.out));
+    const std::string rr = "\"radius_ratio\": \\{\"min\": [0-9.eE+-]+, \"mean\": ([0-9.eE+-]+)";
+    EXPECT_GT(json_number(b.out, rr), 0.8) << b.out;
+    EXPECT_LT(json_number(f.out, rr), json_number(b.out, rr));
+    auto bad = run_strata("run s.vol -o x.vtu --lattice bbc", dir);
+    EXPECT_EQ(bad.exit_code, 64);
+    EXPECT_EQ(bad.err,
+              "strata: error: --lattice: unknown lattice 'bbc'; use bcc or five\n"
+              "strata: note: did you mean 'bcc'?\n"
+              "Try 'strata run --help'.\n");
+}
+
 TEST(RealizeMeshers, UnknownMesherIsAUsageError) {
     auto dir = temp_dir("mesher-usage");
     write_file(dir / "s.vol", kShells);

@@ -197,6 +197,7 @@ TEST(BccLattice, NestedSpheresReachMeanRadiusRatioOfPointEight) {
     const SampledScene s = nested_layers(32);
     const double h = s.grid.h;
     LatticeOptions five = quiet_lattice(), bcc = quiet_lattice();
+    five.kind = LatticeKind::Five;
     bcc.kind = LatticeKind::Bcc;
     LatticeStats st;
     const TetModel a = mesh_lattice(s, table({"crust", "mantle", "core"}), five);

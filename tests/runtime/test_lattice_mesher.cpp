@@ -65,7 +65,9 @@ TEST(LatticeMesher, FullBoxIsFiveTetsPerCell) {
     SampledScene s;
     s.grid = cube_grid(1.0, 6);
     s.volumes.push_back(sample(s.grid, "all", [](const Vec3&) { return -1.0; }, {{-inf, 0, mat(0)}}));
-    TetModel m = mesh_lattice(s, table({"stone"}), quiet_lattice());
+    LatticeOptions o = quiet_lattice();
+    o.kind = LatticeKind::Five;
+    TetModel m = mesh_lattice(s, table({"stone"}), o);
     EXPECT_EQ(m.num_tets(), 5 * 6 * 6 * 6);
     EXPECT_EQ(m.num_vertices(), 7 * 7 * 7);
     EXPECT_NEAR(material_volumes(m)[0], 8.0, 1e-12);

@@ -367,7 +367,9 @@ TEST(SliverRepair, LeavesAModelWithoutBadTetsUntouched) {
     SampledScene s;
     s.grid = cube_grid(1.0, 6);
     s.volumes.push_back(sample(s.grid, "box", [](const Vec3&) { return -1.0; }, {{-INFINITY, 0.0, mat(0)}}));
-    const TetModel lattice = mesh_lattice(s, table({"x"}), quiet_lattice());
+    LatticeOptions five = quiet_lattice();
+    five.kind = LatticeKind::Five;
+    const TetModel lattice = mesh_lattice(s, table({"x"}), five);
     ASSERT_EQ(count_bad(lattice), 0u);
     TetModel m = lattice;
     const ImproveStats st = improve_mesh(m, repair_options());

@@ -137,6 +137,7 @@ TEST(TetQuality, LatticeSpacingOfTheFiveTetLattice) {
     s.volumes.push_back(test::sample(s.grid, "all", [](const Vec3&) { return -1.0; }, {{-INFINITY, 0, test::mat(0)}}));
     LatticeOptions o;
     o.progress = false;
+    o.kind = LatticeKind::Five;
     TetModel m = mesh_lattice(s, test::table({"stone"}), o);
     EXPECT_NEAR(lattice_spacing_estimate(m), 0.5, 1e-12);
     EXPECT_EQ(lattice_spacing_estimate(TetModel()), 0.0);
