@@ -161,6 +161,11 @@ private:
     TetModel assemble();
 
     // Adds the crossing vertices of `keys`, positions/values by `make`.
+    // Position and every volume's value at a + t (b - a): exact for the
+    // piecewise-linear interpolant along the edge.
+    void interpolate(int32_t a, int32_t b, double t, Vec3& p, double* vals) const;
+    // Appends that vertex (warping); returns its id.
+    int32_t append_on_edge(int32_t a, int32_t b, double t);
     template <class Make>
     void add_vertices(const std::vector<uint64_t>& keys, Make&& make);
 
@@ -497,6 +502,26 @@ void Mesher::add_vertices(const std::vector<uint64_t>& keys, Make&& make) {
     st_.crossing_vertices += keys.size();
 }
 
+void Mesher::interpolate(int32_t a, int32_t b, double t, Vec3& p, double* vals) const {
+    const Vec3 pa = position(a), pb = position(b);
+    p = pa + (pb - pa) * t;
+    for (int u = 0; u < nvol_; ++u) {
+        const double xa = value(a, u), xb = value(b, u);
+        vals[u] = xa + (xb - xa) * t;
+    }
+}
+
+int32_t Mesher::append_on_edge(int32_t a, int32_t b, double t) {
+    if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
+        throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
+    Vec3 p;
+    const std::size_t base = nval_.size();
+    nval_.resize(base + nvol_);
+    interpolate(a, b, t, p, &nval_[base]);
+    npos_.push_back(p);
+    return num_vertices() - 1;
+}
+
 void Mesher::cut_level(int w, double level) {
     int32_t nv = num_vertices();
     cls_.resize(nv);
@@ -524,12 +549,7 @@ void Mesher::cut_level(int w, double level) {
         // value of 1e30 would otherwise put the crossing on a vertex).
         double t = (level - va) / (vb - va);
         t = (t >= kMinT) ? std::min(t, 1.0 - kMinT) : kMinT;
-        Vec3 pa = position(a), pb = position(b);
-        p = pa + (pb - pa) * t;
-        for (int u = 0; u < nvol_; ++u) {
-            double xa = value(a, u), xb = value(b, u);
-            vals[u] = xa + (xb - xa) * t;
-        }
+        interpolate(a, b, t, p, vals);
         vals[w] = level;
     });
     detail::cut_chunks(chunks_, cls_.data(), keys, first, progress_.get());
@@ -545,18 +565,9 @@ void Mesher::warp_level(int w, double level) {
         return (level - va) / (value(b, w) - va);
     };
     acc.add_vertex = [&](int32_t a, int32_t b, double t) {
-        if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
-            throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
-        Vec3 pa = position(a), pb = position(b);
-        std::size_t base = nval_.size();
-        nval_.resize(base + nvol_);
-        for (int u = 0; u < nvol_; ++u) {
-            double xa = value(a, u), xb = value(b, u);
-            nval_[base + u] = xa + (xb - xa) * t;
-        }
-        nval_[base + w] = level;
-        npos_.push_back(pa + (pb - pa) * t);
-        return num_vertices() - 1;
+        const int32_t id = append_on_edge(a, b, t);
+        nval_[static_cast<std::size_t>(id - G_) * nvol_ + w] = level;
+        return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
     detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
@@ -588,19 +599,10 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return a < b ? frac[r] : 1.0 - frac[r];
     };
     acc.add_vertex = [&](int32_t a, int32_t b, double t) {
-        if (static_cast<std::size_t>(num_vertices()) + 1 >= static_cast<std::size_t>(INT32_MAX))
-            throw RuntimeError(ErrorKind::Resource, "the model needs more than 2^31 vertices; lower the resolution");
-        Vec3 pa = position(a), pb = position(b);
-        std::size_t base = nval_.size();
-        nval_.resize(base + nvol_);
-        for (int u = 0; u < nvol_; ++u) {
-            double xa = value(a, u), xb = value(b, u);
-            nval_[base + u] = xa + (xb - xa) * t;
-        }
-        npos_.push_back(pa + (pb - pa) * t);
+        const int32_t id = append_on_edge(a, b, t);
         fmat.push_back(kCrossF);
         pairs.push_back({m, other[find(a, b)]});
-        return num_vertices() - 1;
+        return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
@@ -719,12 +721,7 @@ void Mesher::procedural_group(int tag) {
             int32_t a = detail::key_lo(key), b = detail::key_hi(key);
             int32_t other = 0;
             const double t = locate(a, b, &other);
-            Vec3 pa = position(a), pb = position(b);
-            p = pa + (pb - pa) * t;
-            for (int u = 0; u < nvol_; ++u) {
-                double xa = value(a, u), xb = value(b, u);
-                vals[u] = xa + (xb - xa) * t;
-            }
+            interpolate(a, b, t, p, vals);
             std::size_t r = &p - &npos_[base];
             new_pairs[r] = {m, other};
         });
