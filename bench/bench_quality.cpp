@@ -54,6 +54,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_scene.h"
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
@@ -77,21 +78,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Substance mat(MaterialId m) {
-    Substance s;
-    s.material = m;
-    return s;
-}
-
-MaterialTable table(const std::vector<std::string>& names) {
-    MaterialTable t;
-    for (const auto& n : names) {
-        Material m;
-        m.name = n;
-        t.add(m);
-    }
-    return t;
-}
+using bench::mat;
+using bench::table;
 
 struct Row {
     std::string model, mesher;

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_scene.h"
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
@@ -67,21 +68,8 @@ double cpu_now() {
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-Substance mat(MaterialId m) {
-    Substance s;
-    s.material = m;
-    return s;
-}
-
-MaterialTable table(const std::vector<std::string>& names) {
-    MaterialTable t;
-    for (const auto& n : names) {
-        Material m;
-        m.name = n;
-        t.add(m);
-    }
-    return t;
-}
+using bench::mat;
+using bench::table;
 
 // Errors of a model (lattice spacing h): worst relative volume error, interface distance / h.
 using Errors = std::function<std::pair<double, double>(const TetModel&, double h)>;

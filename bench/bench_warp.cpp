@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_scene.h"
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
@@ -33,20 +34,8 @@
 namespace {
 using namespace strata;
 
-Substance mat(MaterialId m) {
-    Substance s;
-    s.material = m;
-    return s;
-}
-MaterialTable table(const std::vector<std::string>& names) {
-    MaterialTable t;
-    for (const auto& n : names) {
-        Material m;
-        m.name = n;
-        t.add(m);
-    }
-    return t;
-}
+using bench::mat;
+using bench::table;
 
 double last_seconds = 0;  // of the five-tet "warp 0.30" row (else the first): the coarse BCC row's baseline
 std::size_t last_tets = 0;

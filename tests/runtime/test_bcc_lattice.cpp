@@ -175,24 +175,6 @@ TEST(BccLattice, MesherKeepsTheCellsOfTheFiveTetPath) {
     EXPECT_LT(std::abs(material_volumes(m)[0] - want), err5);
 }
 
-const double kWant[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
-
-double worst_volume_error(const TetModel& m) {
-    auto v = material_volumes(m);
-    double e = 0;
-    for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v[i] - kWant[i]) / kWant[i]);
-    return e;
-}
-
-double worst_interface_distance(const TetModel& m) {
-    double worst = 0;
-    for (const InterfaceSurface& s : m.interface_surfaces()) {
-        double r = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
-        for (const Vec3& p : s.mesh.positions) worst = std::max(worst, std::abs(length(p) - r));
-    }
-    return worst;
-}
-
 TEST(BccLattice, NestedSpheresReachMeanRadiusRatioOfPointEight) {
     const SampledScene s = nested_layers(32);
     const double h = s.grid.h;
@@ -220,8 +202,8 @@ TEST(BccLattice, NestedSpheresReachMeanRadiusRatioOfPointEight) {
     EXPECT_LE(qb.max_dihedral_deg, 160.0);
     EXPECT_EQ(count_tets_below_dihedral(b, 10), 0u);
     // tricubic centre values: measured 0.54 % against the five-tet 1.15 %
-    EXPECT_LT(worst_volume_error(b), 0.75 * worst_volume_error(a));
-    EXPECT_LT(worst_interface_distance(b), 0.1 * h);
+    EXPECT_LT(nested_volume_error(b), 0.75 * nested_volume_error(a));
+    EXPECT_LT(nested_interface_distance(b), 0.1 * h);
 }
 
 TEST(BccLattice, ClampedFarFieldValuesMakeNoSpuriousCrossings) {

@@ -14,25 +14,6 @@
 namespace strata::test {
 namespace {
 
-const double kWant[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
-
-double worst_volume_error(const TetModel& m) {
-    auto v = material_volumes(m);
-    double e = 0;
-    for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v[i] - kWant[i]) / kWant[i]);
-    return e;
-}
-
-// Largest distance from an interface vertex to its analytic sphere.
-double worst_interface_distance(const TetModel& m) {
-    double worst = 0;
-    for (const InterfaceSurface& s : m.interface_surfaces()) {
-        double r = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
-        for (const Vec3& p : s.mesh.positions) worst = std::max(worst, std::abs(length(p) - r));
-    }
-    return worst;
-}
-
 double min_dihedral(const TetModel& m) { return measure_quality(m).min_dihedral_deg; }
 
 TEST(LatticeWarp, RemovesTheSliversOfNestedSpheres) {
@@ -55,9 +36,9 @@ TEST(LatticeWarp, RemovesTheSliversOfNestedSpheres) {
     EXPECT_LT(b.num_tets(), a.num_tets());
     // the interfaces still interpolate the level sets: volumes and distances
     // stay at the accuracy of the plain cut (O(h^2))
-    EXPECT_LT(worst_volume_error(b), 0.015);
-    EXPECT_LT(worst_volume_error(b), worst_volume_error(a) + 0.003);
-    EXPECT_LT(worst_interface_distance(b), 0.1 * h);
+    EXPECT_LT(nested_volume_error(b), 0.015);
+    EXPECT_LT(nested_volume_error(b), nested_volume_error(a) + 0.003);
+    EXPECT_LT(nested_interface_distance(b), 0.1 * h);
 }
 
 TEST(LatticeWarp, SameModelForAnyThreadCount) {
@@ -86,7 +67,7 @@ TEST(LatticeWarp, PrecedenceJunctionsStayConforming) {
     for (int k = 0; k < 3; ++k)
         EXPECT_EQ(conformity_problems(m, [&](int t) { return m.tet_material[t] == k; }), "") << "material " << k;
     EXPECT_GT(st.warped, 0u);
-    EXPECT_LT(worst_volume_error(m), 0.02);
+    EXPECT_LT(nested_volume_error(m), 0.02);
     EXPECT_EQ(count_tets_below_dihedral(m, 5), 0u);
 }
 
@@ -101,8 +82,8 @@ TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
     const TetModel a = mesh_lattice(s, table({"crust", "mantle", "core"}), adaptive, &sa);
     EXPECT_EQ(conformity_problems(a), "");
     EXPECT_LT(a.num_tets(), u.num_tets() * 9 / 10);
-    EXPECT_LT(worst_volume_error(a), 0.01);
-    EXPECT_LT(worst_interface_distance(a), 0.1 * h);
+    EXPECT_LT(nested_volume_error(a), 0.01);
+    EXPECT_LT(nested_interface_distance(a), 0.1 * h);
     // Kuhn tets (45..120 degrees) cut after warping: a little below the
     // five-tet lattice's bound
     EXPECT_GE(min_dihedral(a), 9.0);
@@ -132,7 +113,7 @@ TEST(AdaptiveLattice, AccuracyCoarsensInterfacesAndALayerCanKeepItsOwnFine) {
     EXPECT_GT(triangles(fine_core, 1, 2), 2.0 * triangles(coarse, 1, 2));
     EXPECT_NEAR(triangles(fine_core, 0, 1) / triangles(coarse, 0, 1), 1.0, 0.1);
     EXPECT_GT(fine_core.num_tets(), coarse.num_tets());
-    EXPECT_LT(worst_volume_error(coarse), 0.02);
+    EXPECT_LT(nested_volume_error(coarse), 0.02);
 }
 
 TEST(AdaptiveLattice, SameModelForAnyThreadCount) {

@@ -2,6 +2,7 @@
 // scenes, and a conformity checker written independently of model_check
 // (plain std::map, no shared code with the runtime).
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -99,6 +100,26 @@ inline std::vector<double> material_volumes(const TetModel& m) {
     std::vector<double> v(m.materials.size(), 0.0);
     for (int32_t t = 0; t < m.num_tets(); ++t) v[m.tet_material[t]] += m.tet_volume(t);
     return v;
+}
+
+// nested_layers / nested_precedence models: the worst relative error of the
+// three material volumes against the analytic shells ...
+inline double nested_volume_error(const TetModel& m) {
+    const double want[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
+    auto v = material_volumes(m);
+    double e = 0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(v[i] - want[i]) / want[i]);
+    return e;
+}
+
+// ... and the largest distance from an interface vertex to its sphere.
+inline double nested_interface_distance(const TetModel& m) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        double r = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
+        for (const Vec3& p : s.mesh.positions) worst = std::max(worst, std::abs(length(p) - r));
+    }
+    return worst;
 }
 
 // Independent conformity check. Returns "" if the tets form a proper mesh:
