@@ -32,11 +32,14 @@ int64_t orient(const P3& a, const P3& b, const P3& c, const P3& d) {
 }  // namespace
 
 void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre, int rows,
-                      std::vector<TetChunk>& chunks) {
+                      std::vector<TetChunk>& chunks, std::pmr::memory_resource* memory) {
     const int cx = nx - 1, cy = ny - 1, cz = nz - 1;
     const int cn[3] = {cx, cy, cz};
     const int jblocks = (cy + rows - 1) / rows;
-    chunks.assign(static_cast<std::size_t>(cz) * jblocks, TetChunk{});
+    chunks.clear();
+    chunks.reserve(static_cast<std::size_t>(cz) * jblocks);
+    for (std::size_t c = 0; c < static_cast<std::size_t>(cz) * jblocks; ++c)
+        chunks.emplace_back(memory ? memory : std::pmr::get_default_resource());
     auto cell_id = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * cy + j) * cx + i; };
     auto point_id = [&](const int* q) { return static_cast<int32_t>((static_cast<std::size_t>(q[2]) * ny + q[1]) * nx + q[0]); };
     tbb::parallel_for(0, static_cast<int>(chunks.size()), [&](int ci) {

@@ -16,6 +16,7 @@
 // four of a shared face, or its two pyramid tets): 12 tets per kept cell.
 #pragma once
 #include <cstdint>
+#include <memory_resource>
 #include <vector>
 
 #include "runtime/tet_cutting.h"
@@ -31,7 +32,8 @@ int32_t number_bcc_centres(const std::vector<uint8_t>& kept, int32_t first, std:
 // lattice (point (i, j, k) has id i + nx (j + ny k)), all positively
 // oriented. chunks[c] gets the tets of cell layer k = c / jblocks, rows
 // j0 = (c % jblocks) * rows .. j0 + rows; tags are -1. Deterministic.
+// The chunks' storage comes from `memory` (nullptr: the heap).
 void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre, int rows,
-                      std::vector<TetChunk>& chunks);
+                      std::vector<TetChunk>& chunks, std::pmr::memory_resource* memory = nullptr);
 
 }  // namespace strata::detail

@@ -28,6 +28,8 @@
 #include "runtime/errors.h"
 #include "runtime/progress.h"
 #include "runtime/graded_lattice.h"
+#include "runtime/huge_arena.h"
+#include "runtime/huge_pages.h"
 #include "runtime/lattice_warp.h"
 #include "runtime/tet_cutting.h"
 
@@ -102,11 +104,13 @@ private:
     }
     Vec3 position(int32_t v) const {
         if (v >= G_) return npos_[static_cast<std::size_t>(v - G_)];
-        std::size_t idx = static_cast<std::size_t>(v);
-        int i = static_cast<int>(idx % g_.nx);
-        idx /= g_.nx;
-        int j = static_cast<int>(idx % g_.ny);
-        int k = static_cast<int>(idx / g_.ny);
+        // 32-bit division: ids are below 2^31
+        uint32_t idx = static_cast<uint32_t>(v);
+        const uint32_t nx = static_cast<uint32_t>(g_.nx), ny = static_cast<uint32_t>(g_.ny);
+        int i = static_cast<int>(idx % nx);
+        idx /= nx;
+        int j = static_cast<int>(idx % ny);
+        int k = static_cast<int>(idx / ny);
         return g_.point(i, j, k);
     }
     int32_t num_vertices() const { return G_ + static_cast<int32_t>(npos_.size()); }
@@ -180,6 +184,7 @@ private:
     std::vector<const LayerRange*> range_by_tag_;
     std::vector<Vec3> npos_;
     std::vector<double> nval_;
+    std::unique_ptr<HugeArena> arena_;  // the chunks' storage (uniform lattices)
     std::vector<TetChunk> chunks_;
     std::vector<int8_t> cls_;
     std::unique_ptr<Progress> progress_;
@@ -271,7 +276,12 @@ void Mesher::generate_lattice_tets() {
     const int cx = g_.nx - 1, cy = g_.ny - 1, cz = g_.nz - 1;
     const int rows = std::max(1, 4096 / std::max(cx, 1));
     const int jblocks = (cy + rows - 1) / rows;
-    chunks_.assign(static_cast<std::size_t>(cz) * jblocks, TetChunk{});
+    // room for 5 tets a cell and the pieces of later cuts, in one arena
+    arena_ = std::make_unique<HugeArena>(static_cast<std::size_t>(cx) * cy * cz * 7 * (sizeof(Tet) + sizeof(int32_t)) +
+                                         (std::size_t(4) << 20));
+    chunks_.clear();
+    chunks_.reserve(static_cast<std::size_t>(cz) * jblocks);
+    for (std::size_t c = 0; c < static_cast<std::size_t>(cz) * jblocks; ++c) chunks_.emplace_back(arena_.get());
     tbb::parallel_for(0, static_cast<int>(chunks_.size()), [&](int c) {
         int k = c / jblocks, j0 = (c % jblocks) * rows, j1 = std::min(cy, j0 + rows);
         TetChunk& ch = chunks_[c];
@@ -343,6 +353,9 @@ void Mesher::generate_bcc_tets() {
     std::vector<int32_t> centre;
     detail::number_bcc_centres(kept, G_, centre);
     std::vector<uint8_t>().swap(kept);
+    // room for the crossing vertices of the cuts too (untouched room is free)
+    reserve_huge(npos_, 2 * nkept + 4096);
+    reserve_huge(nval_, (2 * nkept + 4096) * nvol_);
     npos_.resize(nkept);
     nval_.resize(nkept * nvol_);
     tbb::parallel_for(0, cz, [&](int k) {
@@ -386,7 +399,10 @@ void Mesher::generate_bcc_tets() {
             }
     });
     if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(nkept);
-    detail::bcc_lattice_tets(g_.nx, g_.ny, g_.nz, centre, std::max(1, 4096 / std::max(cx, 1)), chunks_);
+    // 12 tets a kept cell and room for the pieces of the cuts (as reserved
+    // by bcc_lattice_tets), in one arena
+    arena_ = std::make_unique<HugeArena>(nkept * 15 * (sizeof(Tet) + sizeof(int32_t)) + (std::size_t(4) << 20));
+    detail::bcc_lattice_tets(g_.nx, g_.ny, g_.nz, centre, std::max(1, 4096 / std::max(cx, 1)), chunks_, arena_.get());
     if (progress_) progress_->advance(chunks_.size());
     for (const auto& ch : chunks_) st_.lattice_tets += ch.tets.size();
 }
@@ -771,7 +787,9 @@ TetModel Mesher::assemble() {
     TetModel model;
     model.materials = mt_;
     const std::size_t ntets = count.back();
+    reserve_huge(model.tets, ntets);
     model.tets.resize(ntets);
+    reserve_huge(model.tet_material, ntets);
     model.tet_material.resize(ntets);
     int32_t nv = num_vertices();
     std::vector<std::atomic<uint8_t>> used(nv);
@@ -785,15 +803,18 @@ TetModel Mesher::assemble() {
             for (int32_t v : ch.tets[i]) used[v].store(1, std::memory_order_relaxed);
             ++o;
         }
-        TetChunk().tets.swap(ch.tets);
-        std::vector<int32_t>().swap(ch.tag);
+        decltype(ch.tets)(ch.tets.get_allocator()).swap(ch.tets);
+        decltype(ch.tag)(ch.tag.get_allocator()).swap(ch.tag);
     });
     std::vector<TetChunk>().swap(chunks_);
-    std::vector<int32_t> remap(nv, -1);
+    std::vector<int32_t> remap;
+    reserve_huge(remap, static_cast<std::size_t>(nv));
+    remap.assign(nv, -1);
     int32_t n = 0;
     for (int32_t v = 0; v < nv; ++v)
         if (used[v].load(std::memory_order_relaxed)) remap[v] = n++;
     std::vector<std::atomic<uint8_t>>().swap(used);
+    reserve_huge(model.positions, static_cast<std::size_t>(n));
     model.positions.resize(n);
     tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
         if (remap[v] >= 0) model.positions[remap[v]] = position(v);

@@ -4,9 +4,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <numeric>
-#include <unordered_map>
 
+#include "runtime/huge_pages.h"
 #include "runtime/tet_model.h"
 
 namespace strata::detail {
@@ -19,20 +20,39 @@ struct Candidate {
 };
 
 struct StarRef {
-    int32_t cand;
     uint32_t chunk;
     uint32_t index;
 };
 
-// Small union-find over the link's local vertex indices.
+// Small union-find over the link's local vertex indices (storage reused).
 struct Components {
     std::vector<int> parent;
-    explicit Components(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
+    void reset(int n) {
+        parent.resize(static_cast<std::size_t>(n));
+        std::iota(parent.begin(), parent.end(), 0);
+    }
     int find(int x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
         return x;
     }
     void join(int a, int b) { parent[find(a)] = find(b); }
+};
+
+// The link of a star (its tets without the centre): local vertices and
+// triangles.
+struct Link {
+    std::vector<int32_t> verts;
+    std::vector<std::array<int, 3>> tris;
+    void clear() {
+        verts.clear();
+        tris.clear();
+    }
+    int local(int32_t id) {
+        for (std::size_t i = 0; i < verts.size(); ++i)
+            if (verts[i] == id) return static_cast<int>(i);
+        verts.push_back(id);
+        return static_cast<int>(verts.size()) - 1;
+    }
 };
 
 class Warper {
@@ -52,17 +72,50 @@ public:
         });
         cur_.resize(cands_.size());
         for (std::size_t i = 0; i < cands_.size(); ++i) cur_[i] = cands_[i].v;
-        for (int32_t c : order) try_warp(c);
+        link_at_.assign(cands_.size(), -1);
+        // The order jumps around the lattice: fetch the stars a few
+        // candidates ahead.
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            if (i + 6 < order.size()) {
+                const int32_t f = order[i + 6];
+                const char* p = reinterpret_cast<const char*>(star_tet_.data() + star_begin_[f]);
+                const char* e = reinterpret_cast<const char*>(star_tet_.data() + star_begin_[f + 1]);
+                for (; p < e; p += 64) __builtin_prefetch(p);
+            }
+            try_warp(order[i]);
+        }
+        // The chunks' tets are read through the copies only, so the warped
+        // vertices are replaced there afterwards, in parallel: each slot
+        // holds one vertex, so no two candidates write the same one.
+        tbb::parallel_for(std::size_t(0), cands_.size(), [&](std::size_t c) {
+            const int32_t v = cands_[c].v, id = cur_[c];
+            if (id == v) return;
+            for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
+                for (int32_t& x : tet(star_[s]))
+                    if (x == v) x = id;
+        });
         return st_;
     }
 
 private:
     Tet& tet(const StarRef& r) { return chunks_[r.chunk].tets[r.index]; }
 
-    // Nearest crossings of every lattice vertex within alpha (parallel,
-    // then sorted: deterministic).
+    // The current id of a vertex of a star's copy, where candidates are
+    // stored as -2 - (candidate index): a warped candidate's vertex is
+    // replaced by its new one in every tet.
+    int32_t now(int32_t x) const { return x >= 0 ? x : cur_[-2 - x]; }
+
+    // Nearest crossings of every lattice vertex within alpha: the least
+    // (fraction, far end) per vertex, found per chunk and then merged (the
+    // least of the chunks' least), sorted by vertex: deterministic.
     void find_candidates() {
         std::vector<std::vector<Candidate>> local(chunks_.size());
+        auto less = [](const Candidate& x, const Candidate& y) {
+            if (x.v != y.v) return x.v < y.v;
+            if (x.t != y.t) return x.t < y.t;
+            return x.u < y.u;
+        };
+        auto same_vertex = [](const Candidate& x, const Candidate& y) { return x.v == y.v; };
         tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
             auto& out = local[c];
             for (const Tet& t : chunks_[c].tets) {
@@ -76,77 +129,112 @@ private:
                     if (b < acc_.warpable_below && 1 - ta < alpha_) out.push_back({b, static_cast<float>(1 - ta), a});
                 }
             }
+            std::sort(out.begin(), out.end(), less);
+            out.erase(std::unique(out.begin(), out.end(), same_vertex), out.end());
         });
-        for (auto& l : local) cands_.insert(cands_.end(), l.begin(), l.end());
-        std::sort(cands_.begin(), cands_.end(), [](const Candidate& x, const Candidate& y) {
-            if (x.v != y.v) return x.v < y.v;
-            if (x.t != y.t) return x.t < y.t;
-            return x.u < y.u;
-        });
-        cands_.erase(std::unique(cands_.begin(), cands_.end(), [](const Candidate& x, const Candidate& y) { return x.v == y.v; }),
-                     cands_.end());
+        std::size_t total = 0;
+        for (const auto& l : local) total += l.size();
+        cands_.reserve(total);
+        for (auto& l : local) {
+            cands_.insert(cands_.end(), l.begin(), l.end());
+            std::vector<Candidate>().swap(l);
+        }
+        std::sort(cands_.begin(), cands_.end(), less);
+        cands_.erase(std::unique(cands_.begin(), cands_.end(), same_vertex), cands_.end());
         st_.candidates = cands_.size();
     }
 
-    int32_t cand_index(int32_t v) const {
-        auto it = std::lower_bound(cands_.begin(), cands_.end(), v, [](const Candidate& c, int32_t x) { return c.v < x; });
-        return (it != cands_.end() && it->v == v) ? static_cast<int32_t>(it - cands_.begin()) : -1;
-    }
-
-    // The tets around every candidate, as (chunk, index) lists (CSR).
+    // The tets around every candidate, as (chunk, index) lists in that
+    // order (CSR), with copies of the tets, gathered per chunk in parallel.
     void build_stars() {
-        std::vector<uint8_t> is_cand(cls_.size(), 0);
-        for (const auto& c : cands_) is_cand[c.v] = 1;
-        std::vector<std::vector<StarRef>> local(chunks_.size());
+        std::vector<int32_t> cand_of;
+        reserve_huge(cand_of, cls_.size());
+        cand_of.assign(cls_.size(), -1);
+        auto& cand_of_ = cand_of;
+        for (std::size_t i = 0; i < cands_.size(); ++i) cand_of_[static_cast<std::size_t>(cands_[i].v)] = static_cast<int32_t>(i);
+        struct Found {
+            int32_t cand;
+            uint32_t index;
+            Tet t;
+        };
+        std::vector<std::vector<Found>> local(chunks_.size());
         tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
             const auto& tets = chunks_[c].tets;
+            auto& out = local[c];
             for (std::size_t i = 0; i < tets.size(); ++i)
-                for (int32_t v : tets[i])
-                    if (is_cand[v])
-                        local[c].push_back({cand_index(v), static_cast<uint32_t>(c), static_cast<uint32_t>(i)});
+                for (int32_t v : tets[i]) {
+                    const int32_t k = cand_of_[static_cast<std::size_t>(v)];
+                    if (k < 0) continue;
+                    Tet t = tets[i];
+                    for (int32_t& x : t) {
+                        const int32_t kx = cand_of_[static_cast<std::size_t>(x)];
+                        if (kx >= 0) x = -2 - kx;
+                    }
+                    out.push_back({k, static_cast<uint32_t>(i), t});
+                }
         });
-        std::vector<StarRef> all;
-        for (auto& l : local) all.insert(all.end(), l.begin(), l.end());
-        std::sort(all.begin(), all.end(), [](const StarRef& a, const StarRef& b) {
-            if (a.cand != b.cand) return a.cand < b.cand;
-            if (a.chunk != b.chunk) return a.chunk < b.chunk;
-            return a.index < b.index;
-        });
-        star_ = std::move(all);
         star_begin_.assign(cands_.size() + 1, 0);
-        for (const auto& r : star_) ++star_begin_[static_cast<std::size_t>(r.cand) + 1];
+        for (const auto& l : local)
+            for (const Found& f : l) ++star_begin_[static_cast<std::size_t>(f.cand) + 1];
         for (std::size_t i = 0; i < cands_.size(); ++i) star_begin_[i + 1] += star_begin_[i];
+        reserve_huge(star_, static_cast<std::size_t>(star_begin_.back()));
+        star_.resize(static_cast<std::size_t>(star_begin_.back()));
+        reserve_huge(star_tet_, star_.size());
+        star_tet_.resize(star_.size());
+        std::vector<int32_t> fill(star_begin_.begin(), star_begin_.end() - 1);
+        for (std::size_t c = 0; c < local.size(); ++c) {
+            for (const Found& f : local[c]) {
+                const int32_t at = fill[static_cast<std::size_t>(f.cand)]++;
+                star_[at] = {static_cast<uint32_t>(c), f.index};
+                star_tet_[at] = f.t;
+            }
+            std::vector<Found>().swap(local[c]);
+        }
     }
 
-    // The link of candidate c (its star's tets without the centre): local
-    // vertices and triangles.
-    struct Link {
-        std::vector<int32_t> verts;
-        std::vector<std::array<int, 3>> tris;
-        int local(int32_t id) {
-            for (std::size_t i = 0; i < verts.size(); ++i)
-                if (verts[i] == id) return static_cast<int>(i);
-            verts.push_back(id);
-            return static_cast<int>(verts.size()) - 1;
-        }
-    };
-    Link link_of(int32_t c) {
-        Link L;
-        int32_t centre = cur_[c];
+    // The link of candidate c, into L, its vertices as stored in the star
+    // copies (candidates encoded, see now()). The copies never change, so
+    // neither does this: a warped candidate's link is kept for the checks
+    // of its neighbours.
+    void link_of(int32_t c, Link& L) const {
+        L.clear();
+        const int32_t centre = -2 - c;
         for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
-            const Tet& t = tet(star_[s]);
-            std::array<int, 3> tri;
+            std::array<int, 3> tri{};
             int k = 0;
-            for (int32_t v : t)
-                if (v != centre) tri[k++] = L.local(v);
+            for (int32_t x : star_tet_[s])
+                if (x != centre) tri[k++] = L.local(x);
             L.tris.push_back(tri);
         }
-        return L;
     }
 
     // A closed link (every edge in two triangles): the star is complete.
-    static bool closed(const Link& L) {
-        std::vector<std::pair<int, int>> edges;
+    bool closed(const Link& L) {
+        const std::size_t n = L.verts.size();
+        if (n <= 64) {
+            // edge counts in a small matrix (cleared where written)
+            edge_count_.resize(64 * 64);
+            bool ok = true;
+            for (const auto& t : L.tris)
+                for (int i = 0; i < 3; ++i) {
+                    const int a = t[i], b = t[(i + 1) % 3];
+                    uint8_t& k = edge_count_[std::min(a, b) * 64 + std::max(a, b)];
+                    if (k < 255) ++k;
+                }
+            for (const auto& t : L.tris)
+                for (int i = 0; i < 3; ++i) {
+                    const int a = t[i], b = t[(i + 1) % 3];
+                    if (edge_count_[std::min(a, b) * 64 + std::max(a, b)] != 2) ok = false;
+                }
+            for (const auto& t : L.tris)
+                for (int i = 0; i < 3; ++i) {
+                    const int a = t[i], b = t[(i + 1) % 3];
+                    edge_count_[std::min(a, b) * 64 + std::max(a, b)] = 0;
+                }
+            return ok;
+        }
+        auto& edges = edges_;
+        edges.clear();
         for (const auto& t : L.tris)
             for (int i = 0; i < 3; ++i) {
                 int a = t[i], b = t[(i + 1) % 3];
@@ -165,18 +253,22 @@ private:
     // With the centre on the level (and `also_zero` too), are the link's
     // vertices below the level one connected set and those above another,
     // with its vertices on the level counted below, and again counted above?
-    bool one_level_curve(const Link& L, int32_t also_zero) const {
-        const int n = static_cast<int>(L.verts.size());
+    bool one_level_curve(const int32_t* verts, int n, const std::array<int, 3>* tris, int ntris, int32_t also_zero) {
+        auto& cur = cur_cls_;
+        cur.resize(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+            const int32_t x = now(verts[i]);
+            cur[i] = (x == also_zero) ? 0 : cls_[x];
+        }
         for (int side : {-1, 1}) {
-            std::vector<int8_t> c(static_cast<std::size_t>(n));
-            for (int i = 0; i < n; ++i) {
-                int8_t k = (L.verts[i] == also_zero) ? 0 : cls_[L.verts[i]];
-                c[i] = k ? k : static_cast<int8_t>(side);
-            }
-            Components comp(n);
-            for (const auto& t : L.tris)
+            auto& c = side_;
+            c.resize(static_cast<std::size_t>(n));
+            for (int i = 0; i < n; ++i) c[i] = cur[i] ? cur[i] : static_cast<int8_t>(side);
+            Components& comp = comp_;
+            comp.reset(n);
+            for (int t = 0; t < ntris; ++t)
                 for (int i = 0; i < 3; ++i) {
-                    int a = t[i], b = t[(i + 1) % 3];
+                    int a = tris[t][i], b = tris[t][(i + 1) % 3];
                     if (c[a] == c[b]) comp.join(a, b);
                 }
             int roots[2] = {-1, -1};
@@ -196,7 +288,8 @@ private:
         double best = alpha_;
         int32_t target = -1;
         for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
-            for (int32_t u : tet(star_[s])) {
+            for (int32_t x : star_tet_[s]) {
+                const int32_t u = now(x);
                 if (cls_[u] != -cls_[v]) continue;
                 double t = acc_.crossing(v, u);
                 if (t < best || (t == best && target >= 0 && u < target)) best = t, target = u;
@@ -206,37 +299,48 @@ private:
             ++st_.refused_other_level;
             return;
         }
-        Link L = link_of(c);
+        Link& L = link_;
+        link_of(c, L);
         if (!closed(L)) {
             ++st_.refused_incomplete;
             return;
         }
         // a tet with all four vertices on the level would have no side
         for (const auto& t : L.tris)
-            if (cls_[L.verts[t[0]]] == 0 && cls_[L.verts[t[1]]] == 0 && cls_[L.verts[t[2]]] == 0) {
+            if (cls_[now(L.verts[t[0]])] == 0 && cls_[now(L.verts[t[1]])] == 0 && cls_[now(L.verts[t[2]])] == 0) {
                 ++st_.refused_pinch;
                 return;
             }
-        if (!one_level_curve(L, -1)) {
+        const int nl = static_cast<int>(L.verts.size()), nt = static_cast<int>(L.tris.size());
+        if (!one_level_curve(L.verts.data(), nl, L.tris.data(), nt, -1)) {
             ++st_.refused_pinch;
             return;
         }
-        // warped neighbours must still see one level curve with v on the level
-        for (int32_t z : L.verts) {
-            if (cls_[z] != 0) continue;
-            auto it = warped_.find(z);
-            if (it == warped_.end()) continue;
-            if (!one_level_curve(link_of(it->second), v)) {
+        // warped neighbours must still see one level curve with v on the
+        // level (the warped vertices of this pass are the candidates whose
+        // id changed; they are on the level)
+        for (int32_t zx : L.verts) {
+            if (zx >= 0) continue;
+            const int32_t k = -2 - zx;
+            if (cur_[k] == cands_[k].v) continue;
+            const LinkRef& r = kept_links_[static_cast<std::size_t>(link_at_[k])];
+            if (!one_level_curve(kept_verts_.data() + r.verts, r.nverts, kept_tris_.data() + r.tris, r.ntris, v)) {
                 ++st_.refused_pinch;
                 return;
             }
         }
         const Vec3 pv = acc_.position(v), pu = acc_.position(target);
         const Vec3 p = pv + (pu - pv) * best;
-        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
+        // the link's positions once each; the star's tets list the link
+        // triangle's vertices in their own order around the centre
+        auto& lp = link_pos_;
+        lp.resize(L.verts.size());
+        for (std::size_t i = 0; i < L.verts.size(); ++i) lp[i] = acc_.position(now(L.verts[i]));
+        const int32_t centre = -2 - c;
+        for (int32_t s = star_begin_[c], m = 0; s < star_begin_[c + 1]; ++s, ++m) {
             Vec3 q[4];
-            const Tet& t = tet(star_[s]);
-            for (int i = 0; i < 4; ++i) q[i] = (t[i] == v) ? p : acc_.position(t[i]);
+            const Tet& t = star_tet_[s];
+            for (int i = 0, k = 0; i < 4; ++i) q[i] = (t[i] == centre) ? p : lp[L.tris[m][k++]];
             if (!(signed_volume(q[0], q[1], q[2], q[3]) > 0)) {
                 ++st_.refused_inversion;
                 return;
@@ -245,11 +349,11 @@ private:
         const int32_t id = acc_.add_vertex(v, target, best);
         if (cls_.size() <= static_cast<std::size_t>(id)) cls_.resize(static_cast<std::size_t>(id) + 1, 0);
         cls_[id] = 0;
-        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
-            for (int32_t& x : tet(star_[s]))
-                if (x == v) x = id;
-        cur_[c] = id;
-        warped_.emplace(id, c);
+        cur_[c] = id;  // the star's tets in the chunks follow after the loop (run())
+        link_at_[c] = static_cast<int32_t>(kept_links_.size());
+        kept_links_.push_back({static_cast<int32_t>(kept_verts_.size()), nl, static_cast<int32_t>(kept_tris_.size()), nt});
+        kept_verts_.insert(kept_verts_.end(), L.verts.begin(), L.verts.end());
+        kept_tris_.insert(kept_tris_.end(), L.tris.begin(), L.tris.end());
         ++st_.warped;
     }
 
@@ -259,9 +363,24 @@ private:
     const WarpAccess& acc_;
     std::vector<Candidate> cands_;  // sorted by vertex
     std::vector<StarRef> star_;
+    std::vector<Tet> star_tet_;     // copies of the star tets, candidates encoded (see now())
     std::vector<int32_t> star_begin_;
     std::vector<int32_t> cur_;                     // current id of each candidate
-    std::unordered_map<int32_t, int32_t> warped_;  // new vertex -> candidate
+    // links of the warped candidates (link_at_: index in kept_links_, or -1)
+    struct LinkRef {
+        int32_t verts, nverts, tris, ntris;
+    };
+    std::vector<int32_t> link_at_;
+    std::vector<LinkRef> kept_links_;
+    std::vector<int32_t> kept_verts_;
+    std::vector<std::array<int, 3>> kept_tris_;
+    // scratch reused by every candidate
+    Link link_, other_link_;
+    std::vector<std::pair<int, int>> edges_;
+    std::vector<int8_t> side_, cur_cls_;
+    std::vector<uint8_t> edge_count_;
+    std::vector<Vec3> link_pos_;
+    Components comp_;
     WarpStats st_;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "runtime/errors.h"
+#include "runtime/huge_pages.h"
 #include "runtime/progress.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/velocity_field.h"
@@ -102,6 +103,7 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
         SampledVolume& s = out.volumes[i];
         s.name = v.name;
         s.ranges = v.ranges();
+        reserve_huge(s.values, g.size());
         v.field->sample(g, v.depth_needed() + 2 * h, s.values);
         if (s.values.size() != g.size())
             throw RuntimeError(ErrorKind::Internal, "volume '" + v.name + "': its field returned the wrong sample count");

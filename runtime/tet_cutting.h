@@ -15,6 +15,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory_resource>
 #include <vector>
 
 #include "runtime/tet_model.h"
@@ -33,9 +34,13 @@ inline int32_t key_lo(uint64_t k) { return static_cast<int32_t>(k >> 32); }
 inline int32_t key_hi(uint64_t k) { return static_cast<int32_t>(k & 0xffffffffu); }
 
 // Tets with a payload every piece inherits (a parent index, a substance tag).
+// The storage may come from a memory resource (the lattice mesher's
+// huge-page arena, runtime/huge_arena.h); the default is the heap.
 struct TetChunk {
-    std::vector<Tet> tets;
-    std::vector<int32_t> tag;
+    std::pmr::vector<Tet> tets;
+    std::pmr::vector<int32_t> tag;
+    TetChunk() = default;
+    explicit TetChunk(std::pmr::memory_resource* r) : tets(r), tag(r) {}
 };
 
 // True if the tet has vertices of both strict classes.

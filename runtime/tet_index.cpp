@@ -2,21 +2,55 @@
 #include "runtime/tet_index.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 
 #include <limits>
+
+#include "runtime/huge_pages.h"
 
 namespace strata {
 
 TetModel::Topology TetModel::Topology::build(const std::vector<Tet>& tets, int32_t num_vertices) {
+    // Vertex ranges in parallel: each task scans every tet and counts, then
+    // fills, only its own vertices, so each list comes out in ascending tet
+    // order without atomics or sorting, the same for any number of ranges.
     Topology t;
-    t.offset.assign(static_cast<std::size_t>(num_vertices) + 1, 0);
-    for (const Tet& k : tets)
-        for (int32_t v : k) ++t.offset[v + 1];
-    for (int32_t v = 0; v < num_vertices; ++v) t.offset[v + 1] += t.offset[v];
-    t.tets.resize(t.offset.back());
-    std::vector<int32_t> fill(t.offset.begin(), t.offset.end() - 1);
-    for (std::size_t i = 0; i < tets.size(); ++i)
-        for (int32_t v : tets[i]) t.tets[fill[v]++] = static_cast<int32_t>(i);  // ascending by construction
+    const std::size_t nv = static_cast<std::size_t>(std::max(num_vertices, 0));
+    reserve_huge(t.offset, nv + 1);
+    t.offset.assign(nv + 1, 0);
+    const std::size_t ranges =
+        std::clamp<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), 1, 64);
+    const std::size_t per = (nv + ranges - 1) / std::max<std::size_t>(ranges, 1);
+    const bool split = tets.size() > 65536 && ranges > 1;
+    auto for_ranges = [&](auto&& body) {
+        if (!split) return body(int32_t(0), num_vertices);
+        tbb::parallel_for(std::size_t(0), ranges, [&](std::size_t r) {
+            const std::size_t lo = std::min(nv, r * per), hi = std::min(nv, lo + per);
+            if (lo < hi) body(static_cast<int32_t>(lo), static_cast<int32_t>(hi));
+        });
+    };
+    int32_t* const off = t.offset.data();
+    for_ranges([&](int32_t lo, int32_t hi) {
+        const uint32_t span = static_cast<uint32_t>(hi - lo);
+        for (const Tet& k : tets)
+            for (int32_t v : k)
+                if (static_cast<uint32_t>(v - lo) < span) ++off[v + 1];
+    });
+    for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+    reserve_huge(t.tets, static_cast<std::size_t>(t.offset.back()));
+    t.tets.resize(static_cast<std::size_t>(t.offset.back()));
+    std::vector<int32_t> fill;
+    reserve_huge(fill, nv);
+    fill.assign(t.offset.begin(), t.offset.end() - 1);
+    int32_t* const out = t.tets.data();
+    for_ranges([&](int32_t lo, int32_t hi) {
+        const uint32_t span = static_cast<uint32_t>(hi - lo);
+        for (std::size_t i = 0; i < tets.size(); ++i)
+            for (int32_t v : tets[i])
+                if (static_cast<uint32_t>(v - lo) < span) out[fill[v]++] = static_cast<int32_t>(i);  // ascending
+    });
     return t;
 }
 

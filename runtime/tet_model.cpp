@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "runtime/huge_pages.h"
 #include "runtime/tet_index.h"
 
 namespace strata {
@@ -60,15 +61,16 @@ void TetModel::rebuild_adjacency() {
     // one vertex, so this is parallel and deterministic.
     invalidate_index();
     const Topology& topo = topology();
+    reserve_huge(neighbors, tets.size());
     neighbors.assign(tets.size(), {kNoNeighbor, kNoNeighbor, kNoNeighbor, kNoNeighbor});
     struct Owned {
         uint64_t key;  // the other two vertices
         int32_t tet;
         int32_t face;
-        bool operator<(const Owned& o) const { return key != o.key ? key < o.key : tet < o.tet; }
     };
-    tbb::parallel_for(tbb::blocked_range<int32_t>(0, num_vertices(), 1024), [&](const tbb::blocked_range<int32_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, num_vertices(), 2048), [&](const tbb::blocked_range<int32_t>& r) {
         std::vector<Owned> owned;
+        owned.reserve(64);
         for (int32_t v = r.begin(); v != r.end(); ++v) {
             owned.clear();
             for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it) {
@@ -84,7 +86,14 @@ void TetModel::rebuild_adjacency() {
                     owned.push_back({(static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(w), *it, f});
                 }
             }
-            std::sort(owned.begin(), owned.end());
+            // By key, then tet: the tets come in ascending order, so a
+            // stable sort by key suffices (insertion: the lists are short).
+            for (std::size_t i = 1; i < owned.size(); ++i) {
+                const Owned x = owned[i];
+                std::size_t j = i;
+                for (; j > 0 && owned[j - 1].key > x.key; --j) owned[j] = owned[j - 1];
+                owned[j] = x;
+            }
             for (std::size_t i = 0; i + 1 < owned.size();) {
                 if (owned[i].key == owned[i + 1].key) {
                     neighbors[owned[i].tet][owned[i].face] = owned[i + 1].tet;
@@ -112,6 +121,7 @@ void TetModel::rebuild_boundary() {
         start[b + 1] = n;
     });
     for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+    reserve_huge(boundary, start[nb]);
     boundary.assign(start[nb], BoundaryTriangle{});
     tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
         std::size_t o = start[b];
@@ -131,8 +141,11 @@ void TetModel::rebuild_boundary() {
 void TetModel::update_render_data() {
     // Angle-weighted vertex normals; a corner whose face turns more than 60
     // degrees away from the vertex normal keeps the face normal (creases).
-    std::vector<Vec3> vn(positions.size(), Vec3{0, 0, 0});
-    std::vector<Vec3> fn(boundary.size());
+    std::vector<Vec3> vn, fn;
+    reserve_huge(vn, positions.size());
+    vn.assign(positions.size(), Vec3{0, 0, 0});
+    reserve_huge(fn, boundary.size());
+    fn.resize(boundary.size());
     for (std::size_t i = 0; i < boundary.size(); ++i) {
         const auto& b = boundary[i];
         Vec3 p[3] = {positions[b.v[0]], positions[b.v[1]], positions[b.v[2]]};
@@ -165,6 +178,7 @@ void TetModel::update_render_data() {
 
 void TetModel::set_default_colors() {
     const Topology& topo = topology();
+    reserve_huge(colors, positions.size());
     colors.resize(positions.size());
     tbb::parallel_for(int32_t(0), num_vertices(), [&](int32_t v) {
         Vec3 sum{0, 0, 0};

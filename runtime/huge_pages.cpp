@@ -1,0 +1,26 @@
+// Huge-page advice for large buffers (see huge_pages.h).
+#include "runtime/huge_pages.h"
+
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace strata {
+
+void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    if (!data || bytes < kHuge) return;
+    const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(data), e = a + bytes;
+    const std::uintptr_t lo = (a + kHuge - 1) & ~(kHuge - 1), hi = e & ~(kHuge - 1);
+    // Advice is best effort: a failure (e.g. THP disabled) changes nothing.
+    if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#else
+    (void)data;
+    (void)bytes;
+#endif
+}
+
+}  // namespace strata
