@@ -175,6 +175,9 @@ private:
     Grid g_;
     int32_t G_ = 0;
     int32_t warpable_ = 0;  // ids below are warpable: lattice points (and Bcc cell centres)
+    // ids below may slide within their level sets (warp_procedural): those
+    // made by the level cuts; procedural boundary vertices stay put
+    int32_t slidable_below_ = INT32_MAX;
     int nvol_ = 0;
     std::vector<VolumeInfo> vols_;
     std::vector<const LayerRange*> range_by_tag_;
@@ -570,6 +573,7 @@ void Mesher::warp_level(int w, double level) {
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
+    acc.slidable = [](int32_t) { return true; };
     detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
     count_warps(ws);
 }
@@ -605,6 +609,7 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
+    acc.slidable = [&](int32_t v) { return v < slidable_below_; };
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 
@@ -618,7 +623,9 @@ void Mesher::count_warps(const detail::WarpStats& ws) {
 }
 
 // Moving vertex a to a + t (b - a) keeps it on the same side of every range
-// bound of every volume (but level `level` of volume w, the one it warps to).
+// bound of every volume (but level `level` of volume w, the one it warps to),
+// and on every bound it is on (b is on it too: the edge lies in that level
+// set, exactly so in the interpolated values).
 bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) const {
         for (int u = 0; u < nvol_; ++u) {
             const double xa = value(a, u), x = xa + (value(b, u) - xa) * t;
@@ -630,7 +637,8 @@ bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) c
             for (double l : vols_[u].bounds) {
                 if (u == w && l == level) continue;
                 const int s0 = side(xa, l);
-                if (s0 == 0 || s0 != side(x, l)) return false;
+                // on that bound: only along an edge lying in it (a slide)
+                if (s0 == 0 ? side(value(b, u), l) != 0 : s0 != side(x, l)) return false;
             }
         }
         return true;
@@ -845,6 +853,7 @@ TetModel Mesher::run(LatticeStats* stats) {
     for (int w = 0; w < nvol_; ++w)
         for (double L : vols_[w].levels) cut_level(w, L);
     assign_tags();
+    slidable_below_ = num_vertices();
     for (int tag = 0; tag < static_cast<int>(range_by_tag_.size()); ++tag)
         if (range_by_tag_[tag]->substance.is_procedural()) procedural_group(tag);
     std::vector<int8_t>().swap(cls_);

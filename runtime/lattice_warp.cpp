@@ -58,6 +58,7 @@ public:
 
 private:
     Tet& tet(const StarRef& r) { return chunks_[r.chunk].tets[r.index]; }
+    bool slides(int32_t v) const { return acc_.slidable && acc_.keeps_other_levels && acc_.slidable(v); }
 
     // Nearest crossings of every lattice vertex within alpha (parallel,
     // then sorted: deterministic).
@@ -70,10 +71,14 @@ private:
                 for (const auto& e : kTetEdges) {
                     int32_t a = t[e[0]], b = t[e[1]];
                     if (cls_[a] * cls_[b] >= 0) continue;
-                    if (a >= acc_.warpable_below && b >= acc_.warpable_below) continue;
+                    const bool la = a < acc_.warpable_below, lb = b < acc_.warpable_below;
+                    const bool sa = !la && slides(a), sb = !lb && slides(b);
+                    if (!la && !lb && !sa && !sb) continue;
                     double ta = acc_.crossing(a, b);
-                    if (a < acc_.warpable_below && ta < alpha_) out.push_back({a, static_cast<float>(ta), b});
-                    if (b < acc_.warpable_below && 1 - ta < alpha_) out.push_back({b, static_cast<float>(1 - ta), a});
+                    if ((la || (sa && acc_.keeps_other_levels(a, b, ta))) && ta < alpha_)
+                        out.push_back({a, static_cast<float>(ta), b});
+                    if ((lb || (sb && acc_.keeps_other_levels(b, a, 1 - ta))) && 1 - ta < alpha_)
+                        out.push_back({b, static_cast<float>(1 - ta), a});
                 }
             }
         });
@@ -192,14 +197,18 @@ private:
     void try_warp(int32_t c) {
         const int32_t v = cur_[c];
         if (cls_[v] == 0) return;
-        // the nearest crossing now (neighbours may have been warped)
+        // the nearest crossing now (neighbours may have been warped); a
+        // sliding vertex only along the edges that keep its interfaces
+        const bool sliding = v >= acc_.warpable_below;
         double best = alpha_;
         int32_t target = -1;
         for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
             for (int32_t u : tet(star_[s])) {
                 if (cls_[u] != -cls_[v]) continue;
                 double t = acc_.crossing(v, u);
-                if (t < best || (t == best && target >= 0 && u < target)) best = t, target = u;
+                if (!(t < best || (t == best && target >= 0 && u < target))) continue;
+                if (sliding && !acc_.keeps_other_levels(v, u, t)) continue;
+                best = t, target = u;
             }
         if (target < 0) return;
         if (acc_.keeps_other_levels && !acc_.keeps_other_levels(v, target, best)) {

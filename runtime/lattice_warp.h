@@ -25,8 +25,8 @@
 //    be convex);
 //  * touch an incomplete star (lattice boundary, dropped air cells), whose
 //    link is not a sphere.
-// Only lattice vertices are warped (crossing vertices of earlier levels lie
-// on an interface already), each at most once. Candidates are taken in the
+// Lattice vertices are warped, and vertices of earlier cuts only by sliding
+// within their interfaces (WarpAccess::slidable); each at most once. Candidates are taken in the
 // order of their distance to the level (fraction of the edge, then id), so
 // the result does not depend on the thread count.
 #pragma once
@@ -53,6 +53,14 @@ struct WarpAccess {
     // (of any volume): that would change the topology of the other level
     // set (a thin layer's vertex jumping over its other boundary).
     std::function<bool(int32_t v, int32_t u, double t)> keeps_other_levels;
+    // Vertices of earlier cuts (ids >= warpable_below) for which this is
+    // true may warp too, but only along an edge that keeps_other_levels
+    // accepts: one lying in every interface the vertex is on, so the vertex
+    // slides within them. A cut that crosses an earlier interface close to
+    // one of its vertices (a stripe boundary across a layer, two levels
+    // meeting at a junction) then moves that vertex onto the junction
+    // instead of leaving a needle beside it. Null: none.
+    std::function<bool(int32_t v)> slidable;
 };
 
 struct WarpStats {

@@ -101,8 +101,8 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
         const LayeredVolume& v = scene.precedence[i];
         SampledVolume& s = out.volumes[i];
         s.name = v.name;
-        s.ranges = v.ranges();
-        v.field->sample(g, v.depth_needed() + 2 * h, s.values);
+        s.ranges = v.lattice_ranges(h);
+        v.field->sample(g, v.depth_needed() + (LayeredVolume::kWrapGapCells + 2) * h, s.values);
         if (s.values.size() != g.size())
             throw RuntimeError(ErrorKind::Internal, "volume '" + v.name + "': its field returned the wrong sample count");
         progress.advance();

@@ -49,6 +49,12 @@ std::vector<LayerRange> LayeredVolume::ranges() const {
     return result;
 }
 
+std::vector<LayerRange> LayeredVolume::lattice_ranges(double h) const {
+    std::vector<LayerRange> rs = ranges();
+    if (wraps_inner && interior.empty() && !rs.empty() && rs.front().lo == 0) rs.front().lo = -kWrapGapCells * h;
+    return rs;
+}
+
 double LayeredVolume::depth_needed() const {
     double d = 0;
     for (const LayerRange& r : ranges()) {

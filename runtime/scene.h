@@ -52,9 +52,24 @@ struct LayeredVolume {
     std::vector<LayerSpec> interior;  // from the surface inward
     std::vector<LayerSpec> exterior;  // from the surface outward
     std::optional<int> resolution;    // cells along the longest axis, if set
+    // from_volume_surface (paper §2.3): the field is the distance to the
+    // outer surface of volumes earlier in the precedence list, which keep
+    // their materials inside it. Its level 0 and their surfaces, cut from
+    // different samples, part by a hair here and there: as two interfaces
+    // they would leave needle tets and slivers of air between the two. So
+    // the first exterior layer also takes the values just below 0 (see
+    // lattice_ranges): the earlier volumes win inside their own surfaces,
+    // the layer fills whatever gap is left, and level 0 is never cut.
+    bool wraps_inner = false;
 
     // The ranges of field values the layers cover, sorted by lo.
     std::vector<LayerRange> ranges() const;
+    // The ranges meshed on a lattice of spacing h: ranges(), but a wrapping
+    // volume without interior layers has its first exterior layer reach
+    // kWrapGapCells * h below 0 (so a cavity closer than that to the outer
+    // surface gets a lining of it).
+    std::vector<LayerRange> lattice_ranges(double h) const;
+    static constexpr double kWrapGapCells = 2.0;
     // Total thickness of the exterior stack (how far outside the field is needed).
     double exterior_thickness() const;
     // How far from the zero set the field must be right: the largest |bound|

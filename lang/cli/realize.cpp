@@ -115,6 +115,7 @@ std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
         inner.precedence = out;
         FieldPtr surface = guarded(df_node->range, [&] { return make_volume_surface_field(inner); });
         volume.field = binder_.with_velocity(surface, *df_node, df_node->range);
+        volume.wraps_inner = true;
     } else {
         volume.field = binder_.field(df, node);
     }
