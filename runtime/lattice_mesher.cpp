@@ -573,7 +573,7 @@ void Mesher::warp_level(int w, double level) {
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
-    acc.slidable = [](int32_t) { return true; };
+    if (opt_.slide) acc.slidable = [](int32_t) { return true; };
     detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
     count_warps(ws);
 }
@@ -609,7 +609,7 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
-    acc.slidable = [&](int32_t v) { return v < slidable_below_; };
+    if (opt_.slide) acc.slidable = [&](int32_t v) { return v < slidable_below_; };
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 

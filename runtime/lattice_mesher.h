@@ -42,6 +42,11 @@ struct LatticeOptions {
     // interface then passes through them instead of leaving a sliver, and
     // it still interpolates the level set (O(h^2)). 0 = off; < 0.5.
     double warp = 0.3;
+    // With warping: vertices of earlier cuts may slide along edges lying in
+    // their interfaces onto a later cut that crosses them close by (a
+    // procedural boundary across a layer, another volume's level), instead
+    // of leaving a needle beside the junction (WarpAccess::slidable).
+    bool slide = true;
     // Adaptive background lattice (paper §4.4; runtime/graded_lattice.h):
     // tets of lattice spacing only where a level crosses, coarser ones (up
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.

@@ -71,6 +71,32 @@ TEST(LatticeWarp, PrecedenceJunctionsStayConforming) {
     EXPECT_EQ(count_tets_below_dihedral(m, 5), 0u);
 }
 
+TEST(LatticeWarp, LevelVerticesSlideOntoAProceduralBoundary) {
+    // A shell of stripes (planes x = const) over a core: the planes cross
+    // the shell's inner level, whose cut vertices lie anywhere along it.
+    // Sliding them within that level onto the planes removes the needles
+    // the junction left; the model stays conforming and the volumes right.
+    SampledScene s;
+    const double inf = INFINITY;
+    s.grid = cube_grid(1.0, 28);
+    Substance stripes;
+    stripes.procedural = [](const Vec3& p) { return std::fmod(p.x + 2.0, 0.3) < 0.15 ? 0 : 1; };
+    stripes.procedural_name = "stripes";
+    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, -0.2, mat(2)}, {-0.2, 0.0, stripes}}));
+    LatticeOptions fixed = quiet_lattice(), sliding = quiet_lattice();
+    fixed.slide = false;
+    const TetModel a = mesh_lattice(s, table({"dark", "light", "core"}), fixed);
+    LatticeStats st;
+    const TetModel b = mesh_lattice(s, table({"dark", "light", "core"}), sliding, &st);
+    EXPECT_TRUE(check_model(b).conforming()) << check_model(b).summary();
+    EXPECT_EQ(conformity_problems(b), "");
+    EXPECT_LT(count_tets_below_dihedral(b, 10), count_tets_below_dihedral(a, 10));
+    EXPECT_GT(min_dihedral(b), min_dihedral(a));
+    const auto va = material_volumes(a), vb = material_volumes(b);
+    EXPECT_NEAR(vb[2] / ball_volume(0.6), 1.0, 0.01);
+    for (int m = 0; m < 2; ++m) EXPECT_NEAR(vb[m], va[m], 0.01 * va[m]);
+}
+
 TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
     const SampledScene s = nested_layers(48);
     const double h = s.grid.h;

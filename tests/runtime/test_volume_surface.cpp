@@ -9,6 +9,10 @@
 
 #include "runtime/errors.h"
 #include "runtime/implicit_fields.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/model_check.h"
+#include "runtime/sampled_scene.h"
+#include "runtime/tet_quality.h"
 #include "runtime/scene.h"
 #include "runtime/volume_surface_field.h"
 
@@ -169,6 +173,69 @@ TEST(VolumeSurface, WrappingLayerAroundProtrudingInnerVolume) {
     // Monte Carlo error plus the lattice's interpolation error (a fraction of a cell over the area).
     EXPECT_NEAR(got, expect, 4 * sigma + 0.02 * expect);
     EXPECT_NEAR(hits[0] * vol / n, ball(0.45), 4 * std::sqrt(ball(0.45) / n * vol));
+}
+
+// Figure 2c meshed: the balls, then a wrapper of 0.1 on their union's
+// surface. The wrapper's level 0 and the balls' surfaces come from different
+// samples; as two cuts they left slivers of air between them (thousands of
+// faces of "boundary" inside the model on almond_candy_2) and needle tets.
+TetModel mesh_wrapped_balls(const TwoBalls& balls, bool wraps_inner) {
+    Scene scene = two_ball_scene(balls);
+    LayeredVolume wrap;
+    wrap.name = "wrap";
+    wrap.field = make_volume_surface_field(scene);
+    wrap.exterior = {layer(2, 0.1)};
+    wrap.wraps_inner = wraps_inner;
+    scene.precedence.push_back(wrap);
+    scene.materials.add(Material{"a"});
+    scene.materials.add(Material{"b"});
+    scene.materials.add(Material{"wrap"});
+    SamplingOptions so;
+    so.resolution = 36;
+    LatticeOptions lo;
+    lo.progress = false;
+    return mesh_lattice(sample_scene(scene, so), scene.materials, lo);
+}
+
+TEST(VolumeSurface, WrapperMeetsTheInnerVolumesWithoutAGap) {
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    const TetModel m = mesh_wrapped_balls(balls, true);
+    EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
+    // Outside the union its signed distance is the smaller of the balls':
+    // every face of the visible boundary lies on the wrapper's outside,
+    // 0.1 from the balls (none inside: no air between balls and wrapper).
+    const double h = 1.8 / 36;
+    double worst = 0;
+    int inner_faces = 0;
+    for (const BoundaryTriangle& b : m.boundary) {
+        Vec3 c = (m.positions[b.v[0]] + m.positions[b.v[1]] + m.positions[b.v[2]]) * (1.0 / 3);
+        double d = std::min(length(c - balls.c1), length(c - balls.c2)) - balls.r;
+        worst = std::max(worst, std::fabs(d - 0.1));
+        if (d < 0.05) ++inner_faces;
+    }
+    EXPECT_EQ(inner_faces, 0);
+    EXPECT_LT(worst, 0.25 * h);
+    // Volumes: each ball keeps its own (a has precedence), the wrapper is the
+    // grown union minus the union.
+    double vol[3] = {0, 0, 0};
+    for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
+    double d = length(balls.c1 - balls.c2);
+    auto ball = [](double r) { return 4.0 / 3.0 * kPi * r * r * r; };
+    auto lens = [&](double r) { return kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0; };
+    auto union_volume = [&](double r) { return 2 * ball(r) - lens(r); };
+    EXPECT_NEAR(vol[0] / ball(0.45), 1.0, 0.01);
+    // (the wrapper's outer level comes from first-order fast marching, which
+    // puts it about 0.1 h inside the true offset here: 4 % of a 2 h shell)
+    EXPECT_NEAR(vol[2] / (union_volume(0.55) - union_volume(0.45)), 1.0, 0.05);
+    // Without the rule (two cuts a hair apart) the same scene has air inside.
+    const TetModel apart = mesh_wrapped_balls(balls, false);
+    int apart_inner = 0;
+    for (const BoundaryTriangle& b : apart.boundary) {
+        Vec3 c = (apart.positions[b.v[0]] + apart.positions[b.v[1]] + apart.positions[b.v[2]]) * (1.0 / 3);
+        if (std::min(length(c - balls.c1), length(c - balls.c2)) - balls.r < 0.05) ++apart_inner;
+    }
+    EXPECT_GT(apart_inner, 0);
+    EXPECT_GT(measure_quality(m).min_dihedral_deg, measure_quality(apart).min_dihedral_deg);
 }
 
 TEST(VolumeSurface, RejectsEmptyOrUnboundedInner) {
