@@ -40,6 +40,29 @@ void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre
     chunks.reserve(static_cast<std::size_t>(cz) * jblocks);
     for (std::size_t c = 0; c < static_cast<std::size_t>(cz) * jblocks; ++c)
         chunks.emplace_back(memory ? memory : std::pmr::get_default_resource());
+    // Orientation is translation invariant: decide every tet's vertex order
+    // once on the cell at the origin (the same exact integer tests).
+    static const int off[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    bool swap_shared[3][4], swap_pyramid[3][2][2];
+    for (int a = 0; a < 3; ++a)
+        for (int s = 0; s < 2; ++s) {
+            const int b = (a + 1) % 3, c = (a + 2) % 3;
+            P3 pq[4];
+            for (int m = 0; m < 4; ++m) {
+                int p[3];
+                p[a] = s;
+                p[b] = off[m][0];
+                p[c] = off[m][1];
+                pq[m] = P3{2 * p[0], 2 * p[1], 2 * p[2]};
+            }
+            const P3 pc{1, 1, 1};
+            P3 pn = pc;
+            pn[a] += s ? 2 : -2;
+            if (s == 1)
+                for (int m = 0; m < 4; ++m) swap_shared[a][m] = orient(pc, pn, pq[m], pq[(m + 1) % 4]) < 0;
+            swap_pyramid[a][s][0] = orient(pc, pq[0], pq[1], pq[2]) < 0;
+            swap_pyramid[a][s][1] = orient(pc, pq[0], pq[2], pq[3]) < 0;
+        }
     auto cell_id = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * cy + j) * cx + i; };
     auto point_id = [&](const int* q) { return static_cast<int32_t>((static_cast<std::size_t>(q[2]) * ny + q[1]) * nx + q[0]); };
     tbb::parallel_for(0, static_cast<int>(chunks.size()), [&](int ci) {
@@ -51,8 +74,8 @@ void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre
         // 12 tets per cell, and room for the pieces of later cuts
         ch.tets.reserve(12 * kept + 3 * kept);
         ch.tag.reserve(12 * kept + 3 * kept);
-        auto add = [&](int32_t a, int32_t b, int32_t c, int32_t d, const P3& pa, const P3& pb, const P3& pc, const P3& pd) {
-            if (orient(pa, pb, pc, pd) < 0) std::swap(c, d);
+        auto add = [&](int32_t a, int32_t b, int32_t c, int32_t d, bool swap) {
+            if (swap) std::swap(c, d);
             ch.tets.push_back(Tet{a, b, c, d});
             ch.tag.push_back(-1);
         };
@@ -61,7 +84,6 @@ void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre
                 const int32_t C = centre[cell_id(i, j, k)];
                 if (C < 0) continue;
                 const int at[3] = {i, j, k};
-                const P3 pc{2 * i + 1, 2 * j + 1, 2 * k + 1};
                 for (int a = 0; a < 3; ++a)
                     for (int s = 0; s < 2; ++s) {
                         int nb[3] = {i, j, k};
@@ -73,26 +95,19 @@ void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre
                         // the face's corners, cyclic in the plane of axes b, c
                         const int b = (a + 1) % 3, c = (a + 2) % 3;
                         int32_t q[4];
-                        P3 pq[4];
-                        static const int off[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
                         for (int m = 0; m < 4; ++m) {
                             int p[3];
                             p[a] = at[a] + s;
                             p[b] = at[b] + off[m][0];
                             p[c] = at[c] + off[m][1];
                             q[m] = point_id(p);
-                            pq[m] = P3{2 * p[0], 2 * p[1], 2 * p[2]};
                         }
                         if (N >= 0) {
-                            const P3 pn{2 * nb[0] + 1, 2 * nb[1] + 1, 2 * nb[2] + 1};
-                            for (int m = 0; m < 4; ++m) {
-                                const int m2 = (m + 1) % 4;
-                                add(C, N, q[m], q[m2], pc, pn, pq[m], pq[m2]);
-                            }
+                            for (int m = 0; m < 4; ++m) add(C, N, q[m], q[(m + 1) % 4], swap_shared[a][m]);
                         } else {
                             // pyramid over the face, split through its lowest corner q[0]
-                            add(C, q[0], q[1], q[2], pc, pq[0], pq[1], pq[2]);
-                            add(C, q[0], q[2], q[3], pc, pq[0], pq[2], pq[3]);
+                            add(C, q[0], q[1], q[2], swap_pyramid[a][s][0]);
+                            add(C, q[0], q[2], q[3], swap_pyramid[a][s][1]);
                         }
                     }
             }

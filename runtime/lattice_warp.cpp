@@ -261,11 +261,14 @@ private:
     bool one_level_curve(const int32_t* verts, int n, const std::array<int, 3>* tris, int ntris, int32_t also_zero) {
         auto& cur = cur_cls_;
         cur.resize(static_cast<std::size_t>(n));
+        bool any_zero = false;
         for (int i = 0; i < n; ++i) {
             const int32_t x = now(verts[i]);
             cur[i] = (x == also_zero) ? 0 : cls_[x];
+            any_zero |= cur[i] == 0;
         }
         for (int side : {-1, 1}) {
+            if (side > 0 && !any_zero) break;  // the same sets as counted below
             auto& c = side_;
             c.resize(static_cast<std::size_t>(n));
             for (int i = 0; i < n; ++i) c[i] = cur[i] ? cur[i] : static_cast<int8_t>(side);

@@ -75,6 +75,9 @@ void TetModel::rebuild_adjacency() {
             owned.clear();
             for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it) {
                 const Tet& t = tets[*it];
+                // v is the smallest vertex of a face of t only if at most
+                // one vertex of t is smaller
+                if ((t[0] < v) + (t[1] < v) + (t[2] < v) + (t[3] < v) > 1) continue;
                 for (int f = 0; f < 4; ++f) {
                     if (t[f] == v) continue;  // face f is opposite vertex f: it must contain v
                     int32_t a = t[kTetFaces[f][0]], b = t[kTetFaces[f][1]], c = t[kTetFaces[f][2]];
@@ -146,20 +149,29 @@ void TetModel::update_render_data() {
     vn.assign(positions.size(), Vec3{0, 0, 0});
     reserve_huge(fn, boundary.size());
     fn.resize(boundary.size());
-    for (std::size_t i = 0; i < boundary.size(); ++i) {
-        const auto& b = boundary[i];
-        Vec3 p[3] = {positions[b.v[0]], positions[b.v[1]], positions[b.v[2]]};
-        fn[i] = normalize(cross(p[1] - p[0], p[2] - p[0]));
-        for (int k = 0; k < 3; ++k) {
-            Vec3 e1 = normalize(p[(k + 1) % 3] - p[k]), e2 = normalize(p[(k + 2) % 3] - p[k]);
-            double ang = std::acos(std::clamp(dot(e1, e2), -1.0, 1.0));
-            vn[b.v[k]] += fn[i] * ang;
+    // Face normals and corner angles in parallel; the sums into the vertex
+    // normals in boundary order (the same sums for any thread count).
+    std::vector<double> angle(3 * boundary.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, boundary.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const auto& b = boundary[i];
+            Vec3 p[3] = {positions[b.v[0]], positions[b.v[1]], positions[b.v[2]]};
+            fn[i] = normalize(cross(p[1] - p[0], p[2] - p[0]));
+            for (int k = 0; k < 3; ++k) {
+                Vec3 e1 = normalize(p[(k + 1) % 3] - p[k]), e2 = normalize(p[(k + 2) % 3] - p[k]);
+                angle[3 * i + k] = std::acos(std::clamp(dot(e1, e2), -1.0, 1.0));
+            }
         }
-    }
-    for (auto& n : vn) n = normalize(n);
+    });
+    for (std::size_t i = 0; i < boundary.size(); ++i)
+        for (int k = 0; k < 3; ++k) vn[boundary[i].v[k]] += fn[i] * angle[3 * i + k];
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vn.size(), 16384), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t v = r.begin(); v != r.end(); ++v) vn[v] = normalize(vn[v]);
+    });
     Box bb = bounds();
     double scale = bb.empty() ? 1.0 : 1.0 / std::max({bb.size().x, bb.size().y, bb.size().z, 1e-300});
-    for (std::size_t i = 0; i < boundary.size(); ++i) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, boundary.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
         auto& b = boundary[i];
         int axis = 0;
         Vec3 a{std::abs(fn[i].x), std::abs(fn[i].y), std::abs(fn[i].z)};
@@ -173,7 +185,8 @@ void TetModel::update_render_data() {
             int u = (axis + 1) % 3, v = (axis + 2) % 3;
             b.uv[k] = {static_cast<float>(q[u]), static_cast<float>(q[v])};
         }
-    }
+      }
+    });
 }
 
 void TetModel::set_default_colors() {
