@@ -267,6 +267,39 @@ private:
             cur[i] = (x == also_zero) ? 0 : cls_[x];
             any_zero |= cur[i] == 0;
         }
+        if (n <= 32) {
+            // bit sets: each class must be connected through the link edges
+            // between its own vertices (what the union-find below decides)
+            uint32_t adj[32] = {};
+            for (int t = 0; t < ntris; ++t)
+                for (int i = 0; i < 3; ++i) {
+                    const int a = tris[t][i], b = tris[t][(i + 1) % 3];
+                    adj[a] |= 1u << b;
+                    adj[b] |= 1u << a;
+                }
+            auto connected = [&](uint32_t set) {
+                if (!set) return true;
+                uint32_t reach = set & (~set + 1), frontier = reach;
+                while (frontier) {
+                    const int i = __builtin_ctz(frontier);
+                    frontier &= frontier - 1;
+                    const uint32_t add = adj[i] & set & ~reach;
+                    reach |= add;
+                    frontier |= add;
+                }
+                return reach == set;
+            };
+            for (int side : {-1, 1}) {
+                if (side > 0 && !any_zero) break;
+                uint32_t above = 0, below = 0;
+                for (int i = 0; i < n; ++i) {
+                    const int8_t k = cur[i] ? cur[i] : static_cast<int8_t>(side);
+                    (k > 0 ? above : below) |= 1u << i;
+                }
+                if (!connected(above) || !connected(below)) return false;
+            }
+            return true;
+        }
         for (int side : {-1, 1}) {
             if (side > 0 && !any_zero) break;  // the same sets as counted below
             auto& c = side_;

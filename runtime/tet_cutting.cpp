@@ -1,6 +1,5 @@
 #include "runtime/tet_cutting.h"
 
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -45,39 +44,45 @@ void cut_chunks(std::vector<TetChunk>& chunks, const int8_t* cls, const std::vec
         if (it == keys.end() || *it != k) throw RuntimeError(ErrorKind::Internal, "tet cutting: crossing edge not found");
         return first_new + static_cast<int32_t>(it - keys.begin());
     };
-    // Pieces go to a per-thread scratch chunk, then back into the chunk's own
-    // storage: buffers are reused instead of reallocated at every level.
-    tbb::enumerable_thread_specific<TetChunk> scratch;
+    // Each chunk grows in place: the pieces' count is known from the classes
+    // alone, so the chunk is extended once and rewritten from the back (a
+    // tet's pieces never land before it, so nothing unread is overwritten).
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         TetChunk& ch = chunks[c];
-        std::size_t n = ch.tets.size(), first = n;
-        for (std::size_t i = 0; i < n; ++i)
-            if (crosses(ch.tets[i], cls)) {
-                first = i;
-                break;
-            }
+        const std::size_t n = ch.tets.size();
+        std::size_t first = n, grown = n;
+        for (std::size_t i = 0; i < n; ++i) {
+            const int p = piece_count(ch.tets[i], cls);
+            if (p > 1 && first == n) first = i;
+            grown += static_cast<std::size_t>(p - 1);
+        }
         if (first < n) {
-            TetChunk& next = scratch.local();
-            next.tets.clear();
-            next.tag.clear();
-            for (std::size_t i = first; i < n; ++i) {
-                const Tet& t = ch.tets[i];
-                int32_t tag = ch.tag[i];
-                if (!crosses(t, cls)) {
-                    next.tets.push_back(t);
-                    next.tag.push_back(tag);
+            ch.tets.resize(grown);
+            ch.tag.resize(grown);
+            std::size_t o = grown;
+            for (std::size_t i = n; i-- > first;) {
+                const Tet t = ch.tets[i];
+                const int32_t tag = ch.tag[i];
+                const int p = piece_count(t, cls);
+                if (p == 1) {
+                    --o;
+                    ch.tets[o] = t;
+                    ch.tag[o] = tag;
                     continue;
                 }
-                int8_t s[4] = {cls[t[0]], cls[t[1]], cls[t[2]], cls[t[3]]};
-                cut_tet(t, s, lookup, [&](const Tet& piece) {
-                    next.tets.push_back(piece);
-                    next.tag.push_back(tag);
+                o -= static_cast<std::size_t>(p);
+                std::size_t w = o;
+                const int8_t sc[4] = {cls[t[0]], cls[t[1]], cls[t[2]], cls[t[3]]};
+                cut_tet(t, sc, lookup, [&](const Tet& piece) {
+                    if (w >= o + static_cast<std::size_t>(p))
+                        throw RuntimeError(ErrorKind::Internal, "tet cutting: more pieces than counted");
+                    ch.tets[w] = piece;
+                    ch.tag[w] = tag;
+                    ++w;
                 });
+                if (w != o + static_cast<std::size_t>(p))
+                    throw RuntimeError(ErrorKind::Internal, "tet cutting: fewer pieces than counted");
             }
-            ch.tets.resize(first);
-            ch.tag.resize(first);
-            ch.tets.insert(ch.tets.end(), next.tets.begin(), next.tets.end());
-            ch.tag.insert(ch.tag.end(), next.tag.begin(), next.tag.end());
         }
         if (progress) progress->advance();
     });

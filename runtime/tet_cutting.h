@@ -53,6 +53,23 @@ inline bool crosses(const Tet& t, const int8_t* cls) {
     return lo < 0 && hi > 0;
 }
 
+// The number of pieces cut_tet makes of the tet (1 if it does not cross):
+// one vertex alone on its side 4, two against two 6, with one vertex on
+// the level 3, with two 2.
+inline int piece_count(const Tet& t, const int8_t* cls) {
+    int nn = 0, np = 0;
+    for (int i = 0; i < 4; ++i) {
+        nn += cls[t[i]] < 0;
+        np += cls[t[i]] > 0;
+    }
+    if (nn == 0 || np == 0) return 1;
+    switch (4 - nn - np) {
+        case 0: return (nn == 1 || np == 1) ? 4 : 6;
+        case 1: return 3;
+        default: return 2;
+    }
+}
+
 // Sorted unique keys of the edges that cross (endpoint classes -1 and +1) in
 // tets that cross. Parallel over chunks, deterministic.
 std::vector<uint64_t> collect_crossing_edges(const std::vector<TetChunk>& chunks, const int8_t* cls);
