@@ -543,6 +543,8 @@ int32_t Mesher::append_on_edge(int32_t a, int32_t b, double t) {
 
 void Mesher::cut_level(int w, double level) {
     int32_t nv = num_vertices();
+    // room for the vertices the warps and cuts add, so cls_ is not regrown
+    if (cls_.capacity() < static_cast<std::size_t>(nv) + nv / 8) reserve_huge(cls_, static_cast<std::size_t>(nv) + nv / 2);
     cls_.resize(nv);
     tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
         int8_t c;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <numeric>
 
 #include "runtime/huge_pages.h"
@@ -157,15 +158,26 @@ private:
         cand_of.assign(cls_.size(), -1);
         auto& cand_of_ = cand_of;
         for (std::size_t i = 0; i < cands_.size(); ++i) cand_of_[static_cast<std::size_t>(cands_[i].v)] = static_cast<int32_t>(i);
-        struct Found {
-            int32_t cand;
-            uint32_t index;
-            Tet t;
-        };
-        std::vector<std::vector<Found>> local(chunks_.size());
+        // counted, placed (atomic cursors: any order), then each star sorted
+        // by (chunk, index): the same lists for any thread count
+        std::vector<std::atomic<int32_t>> count(cands_.size() + 1);
+        tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
+            for (const Tet& t : chunks_[c].tets)
+                for (int32_t v : t) {
+                    const int32_t k = cand_of_[static_cast<std::size_t>(v)];
+                    if (k >= 0) count[static_cast<std::size_t>(k) + 1].fetch_add(1, std::memory_order_relaxed);
+                }
+        });
+        star_begin_.assign(cands_.size() + 1, 0);
+        for (std::size_t i = 0; i < cands_.size(); ++i)
+            star_begin_[i + 1] = star_begin_[i] + count[i + 1].load(std::memory_order_relaxed);
+        for (std::size_t i = 0; i < cands_.size(); ++i) count[i].store(star_begin_[i], std::memory_order_relaxed);
+        reserve_huge(star_, static_cast<std::size_t>(star_begin_.back()));
+        star_.resize(static_cast<std::size_t>(star_begin_.back()));
+        reserve_huge(star_tet_, star_.size());
+        star_tet_.resize(star_.size());
         tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
             const auto& tets = chunks_[c].tets;
-            auto& out = local[c];
             for (std::size_t i = 0; i < tets.size(); ++i)
                 for (int32_t v : tets[i]) {
                     const int32_t k = cand_of_[static_cast<std::size_t>(v)];
@@ -175,26 +187,27 @@ private:
                         const int32_t kx = cand_of_[static_cast<std::size_t>(x)];
                         if (kx >= 0) x = -2 - kx;
                     }
-                    out.push_back({k, static_cast<uint32_t>(i), t});
+                    const int32_t at = count[static_cast<std::size_t>(k)].fetch_add(1, std::memory_order_relaxed);
+                    star_[at] = {static_cast<uint32_t>(c), static_cast<uint32_t>(i)};
+                    star_tet_[at] = t;
                 }
         });
-        star_begin_.assign(cands_.size() + 1, 0);
-        for (const auto& l : local)
-            for (const Found& f : l) ++star_begin_[static_cast<std::size_t>(f.cand) + 1];
-        for (std::size_t i = 0; i < cands_.size(); ++i) star_begin_[i + 1] += star_begin_[i];
-        reserve_huge(star_, static_cast<std::size_t>(star_begin_.back()));
-        star_.resize(static_cast<std::size_t>(star_begin_.back()));
-        reserve_huge(star_tet_, star_.size());
-        star_tet_.resize(star_.size());
-        std::vector<int32_t> fill(star_begin_.begin(), star_begin_.end() - 1);
-        for (std::size_t c = 0; c < local.size(); ++c) {
-            for (const Found& f : local[c]) {
-                const int32_t at = fill[static_cast<std::size_t>(f.cand)]++;
-                star_[at] = {static_cast<uint32_t>(c), f.index};
-                star_tet_[at] = f.t;
+        tbb::parallel_for(std::size_t(0), cands_.size(), [&](std::size_t k) {
+            const int32_t b = star_begin_[k], e = star_begin_[k + 1];
+            for (int32_t i = b + 1; i < e; ++i) {  // insertion sort: stars are short
+                const StarRef r = star_[i];
+                const Tet t = star_tet_[i];
+                int32_t j = i;
+                for (; j > b && (star_[j - 1].chunk > r.chunk ||
+                                 (star_[j - 1].chunk == r.chunk && star_[j - 1].index > r.index));
+                     --j) {
+                    star_[j] = star_[j - 1];
+                    star_tet_[j] = star_tet_[j - 1];
+                }
+                star_[j] = r;
+                star_tet_[j] = t;
             }
-            std::vector<Found>().swap(local[c]);
-        }
+        });
     }
 
     // The link of candidate c, into L, its vertices as stored in the star
