@@ -75,16 +75,20 @@ void TetModel::rebuild_adjacency() {
             owned.clear();
             for (const int32_t* it = topo.begin(v); it != topo.end(v); ++it) {
                 const Tet& t = tets[*it];
-                // v is the smallest vertex of a face of t only if at most
-                // one vertex of t is smaller
-                if ((t[0] < v) + (t[1] < v) + (t[2] < v) + (t[3] < v) > 1) continue;
+                // Face f (opposite vertex f) is v's if it contains v and no
+                // smaller vertex: with no vertex of t below v, the three
+                // faces through v; with one, the face opposite it; else none.
+                int p = 0, below = -1, nbelow = 0;
+                for (int i = 0; i < 4; ++i) {
+                    if (t[i] == v) p = i;
+                    else if (t[i] < v) below = i, ++nbelow;
+                }
+                if (nbelow > 1) continue;
                 for (int f = 0; f < 4; ++f) {
-                    if (t[f] == v) continue;  // face f is opposite vertex f: it must contain v
-                    int32_t a = t[kTetFaces[f][0]], b = t[kTetFaces[f][1]], c = t[kTetFaces[f][2]];
-                    if (a < v || b < v || c < v) continue;
+                    if (f == p || (nbelow == 1 && f != below)) continue;
                     int32_t o[2], k = 0;
-                    for (int32_t x : {a, b, c})
-                        if (x != v) o[k++] = x;
+                    for (int i = 0; i < 4; ++i)
+                        if (i != f && i != p) o[k++] = t[i];
                     int32_t u = std::min(o[0], o[1]), w = std::max(o[0], o[1]);
                     owned.push_back({(static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(w), *it, f});
                 }
