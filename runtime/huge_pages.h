@@ -13,8 +13,8 @@
 
 namespace strata {
 
-// Asks for huge pages over the 2 MB-aligned part of [data, data + bytes).
-// Call before the memory is first written; small ranges are ignored.
+// Asks for huge pages over the 2 MB pages [data, data + bytes) touches.
+// Call before the memory is first written; ranges under 2 MB are ignored.
 void advise_huge_pages(const void* data, std::size_t bytes);
 
 // Reserves room for n elements and advises the whole capacity.

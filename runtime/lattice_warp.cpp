@@ -74,6 +74,9 @@ public:
         cur_.resize(cands_.size());
         for (std::size_t i = 0; i < cands_.size(); ++i) cur_[i] = cands_[i].v;
         link_at_.assign(cands_.size(), -1);
+        kept_links_.reserve(cands_.size());
+        kept_verts_.reserve(cands_.size() * 16);
+        kept_tris_.reserve(static_cast<std::size_t>(star_begin_.back()));
         // The order jumps around the lattice: fetch the stars a few
         // candidates ahead.
         for (std::size_t i = 0; i < order.size(); ++i) {
@@ -341,24 +344,25 @@ private:
         // the nearest crossing now (neighbours may have been warped); a
         // sliding vertex only along the edges that keep its interfaces
         const bool sliding = v >= acc_.warpable_below;
+        // The least (fraction, vertex) over the far ends: the star's other
+        // vertices are the link's, each looked at once.
+        Link& L = link_;
+        link_of(c, L);
         double best = alpha_;
         int32_t target = -1;
-        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s)
-            for (int32_t x : star_tet_[s]) {
-                const int32_t u = now(x);
-                if (cls_[u] != -cls_[v]) continue;
-                double t = acc_.crossing(v, u);
-                if (!(t < best || (t == best && target >= 0 && u < target))) continue;
-                if (sliding && !acc_.keeps_other_levels(v, u, t)) continue;
-                best = t, target = u;
-            }
+        for (int32_t x : L.verts) {
+            const int32_t u = now(x);
+            if (cls_[u] != -cls_[v]) continue;
+            double t = acc_.crossing(v, u);
+            if (!(t < best || (t == best && target >= 0 && u < target))) continue;
+            if (sliding && !acc_.keeps_other_levels(v, u, t)) continue;
+            best = t, target = u;
+        }
         if (target < 0) return;
         if (acc_.keeps_other_levels && !acc_.keeps_other_levels(v, target, best)) {
             ++st_.refused_other_level;
             return;
         }
-        Link& L = link_;
-        link_of(c, L);
         if (!closed(L)) {
             ++st_.refused_incomplete;
             return;
