@@ -817,6 +817,7 @@ TetModel Mesher::assemble() {
         decltype(ch.tag)(ch.tag.get_allocator()).swap(ch.tag);
     });
     std::vector<TetChunk>().swap(chunks_);
+    arena_.reset();  // the chunks' storage, before the model's adjacency needs room
     std::vector<int32_t> remap;
     reserve_huge(remap, static_cast<std::size_t>(nv));
     remap.assign(nv, -1);
