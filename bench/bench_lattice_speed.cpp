@@ -12,8 +12,8 @@
 //   bench_lattice_speed [runs] [cells...]      (cells < 0: armadillo at -cells)
 //   default: 5 runs, spheres at 30 and 60 cells, armadillo at 36 cells
 // BENCH_SPEED_THREADS=1,2 (default: 1 and the machine's concurrency).
-#include <tbb/global_control.h>
 #include <sys/resource.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 
 #include <algorithm>
