@@ -7,9 +7,12 @@
 #include <array>
 #include <utility>
 
+#include "runtime/huge_pages.h"
+
 namespace strata::detail {
 
 int32_t number_bcc_centres(const std::vector<uint8_t>& kept, int32_t first, std::vector<int32_t>& centre) {
+    reserve_huge(centre, kept.size());
     centre.assign(kept.size(), -1);
     int32_t n = 0;
     for (std::size_t c = 0; c < kept.size(); ++c)

@@ -45,6 +45,7 @@ HugeArena::Block HugeArena::new_block(std::size_t bytes) {
     char* data = static_cast<char*>(::operator new(size, std::align_val_t(kHuge)));
 #endif
     advise_huge_pages(data, size);
+    prefault_pages(data, size);  // sized to what the mesher will use
     return Block{data, size};
 }
 

@@ -1,12 +1,14 @@
-// Large buffers on transparent huge pages (Linux; a no-op elsewhere).
+// Large buffers on transparent huge pages, prefaulted (Linux; a no-op
+// elsewhere).
 //
 // The mesher's working set is a few big arrays touched once each. On the
 // virtual machines Strata is benchmarked on, the first touch of a 4 KB page
-// costs about 20 us (a paravirtual page fault), so filling 100 MB of fresh
-// memory took longer than meshing it; a 2 MB huge page costs about 0.5 ms,
-// ten times less per byte. With THP in "madvise" defrag mode the kernel only
-// assembles huge pages for ranges that ask for them, hence the advice.
-// Advice only changes how memory is backed, never its contents.
+// costs 10-20 us (a paravirtual page fault), so filling 100 MB of fresh
+// memory took longer than meshing it. Huge pages cost several times less per
+// byte; with THP in "madvise" defrag mode the kernel only assembles them for
+// ranges that ask. What still faults is populated up front, in parallel and
+// without a trap per page (MADV_POPULATE_WRITE, Linux 5.14). Neither changes
+// the memory's contents.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -17,11 +19,23 @@ namespace strata {
 // Call before the memory is first written; ranges under 2 MB are ignored.
 void advise_huge_pages(const void* data, std::size_t bytes);
 
-// Reserves room for n elements and advises the whole capacity.
+// Makes the whole pages inside [data, data + bytes) resident (zero if fresh,
+// else unchanged), split over the worker threads if large. Best effort.
+void prefault_pages(void* data, std::size_t bytes);
+
+// Room for n elements, advised (growth room: not prefaulted).
 template <class T, class A>
-void reserve_huge(std::vector<T, A>& v, std::size_t n) {
+void reserve_room(std::vector<T, A>& v, std::size_t n) {
     if (v.capacity() < n) v.reserve(n);
     advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+}
+
+// Room for n elements about to be written: advised and prefaulted.
+template <class T, class A>
+void reserve_huge(std::vector<T, A>& v, std::size_t n) {
+    const bool fresh = v.capacity() < n;
+    reserve_room(v, n);
+    if (fresh) prefault_pages(v.data(), n * sizeof(T));
 }
 
 }  // namespace strata

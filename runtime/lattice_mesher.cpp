@@ -339,7 +339,9 @@ bool Mesher::cell_is_air(const int32_t* corner) const {
 void Mesher::generate_bcc_tets() {
     const int cx = g_.nx - 1, cy = g_.ny - 1, cz = g_.nz - 1;
     const std::size_t ncells = static_cast<std::size_t>(cx) * cy * cz;
-    std::vector<uint8_t> kept(ncells, 0);
+    std::vector<uint8_t> kept;
+    reserve_huge(kept, ncells);
+    kept.assign(ncells, 0);
     tbb::parallel_for(0, cz, [&](int k) {
         for (int j = 0; j < cy; ++j)
             for (int i = 0; i < cx; ++i) {
@@ -357,8 +359,8 @@ void Mesher::generate_bcc_tets() {
     detail::number_bcc_centres(kept, G_, centre);
     std::vector<uint8_t>().swap(kept);
     // room for the crossing vertices of the cuts too (untouched room is free)
-    reserve_huge(npos_, 2 * nkept + 4096);
-    reserve_huge(nval_, (2 * nkept + 4096) * nvol_);
+    reserve_room(npos_, 2 * nkept + 4096);
+    reserve_room(nval_, (2 * nkept + 4096) * nvol_);
     npos_.resize(nkept);
     nval_.resize(nkept * nvol_);
     tbb::parallel_for(0, cz, [&](int k) {
@@ -544,7 +546,7 @@ int32_t Mesher::append_on_edge(int32_t a, int32_t b, double t) {
 void Mesher::cut_level(int w, double level) {
     int32_t nv = num_vertices();
     // room for the vertices the warps and cuts add, so cls_ is not regrown
-    if (cls_.capacity() < static_cast<std::size_t>(nv) + nv / 8) reserve_huge(cls_, static_cast<std::size_t>(nv) + nv / 2);
+    if (cls_.capacity() < static_cast<std::size_t>(nv) + nv / 8) reserve_room(cls_, static_cast<std::size_t>(nv) + nv / 2);
     cls_.resize(nv);
     tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
         int8_t c;
