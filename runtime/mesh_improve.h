@@ -111,6 +111,15 @@ struct ImproveOptions {
     // leaves ~20 % more bad tets, but even where repair succeeds a tet may
     // need 20 tries while its neighbours are smoothed a little at a time.
     int repair_max_tries_per_tet = 0;
+    // Unless that sets a limit: where more than this fraction of the tets
+    // is bad, each gets at most repair_crowded_tries tries. So many bad tets
+    // mean features thinner than the lattice spacing (the urban tree's 0.01
+    // mortar joints at h = 0.05: 6 % bad), most of which no local action
+    // can mend; the limit keeps repair's time near linear there (46 s -> 21 s
+    // on that model) while models with a few bad tets (demo candy 1.5 %,
+    // almond candy 2 0.6 %) get every try they need.
+    double repair_crowded_fraction = 0.02;
+    int repair_crowded_tries = 2;
     // Volume-preserving placement of interface vertices. Smoothing: after
     // the move along the interface, remove the displacement's component
     // along the gradient of the material volume on one side, so the

@@ -76,7 +76,7 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [--improve] [--repair] [--lattice bcc|five] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
+    "                  [--no-native] [--improve] [--no-repair] [--lattice bcc|five] [--tets N] [--mesher lattice|adaptive|tetgen]\n"
     "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
     "Evaluates the scripts, builds the volumetric model, applies the operations\n"
@@ -93,7 +93,8 @@ const char* kRunHelp =
     "  --dump-field NAME    write the sampled distance field of NAME\n"
     "  --no-native          do not compile the script's C++ functions\n"
     "  --improve            improve the tets' shape after meshing (flips, collapses, smoothing)\n"
-    "  --repair             only repair the tets under 12 or over 162 degrees (fast, local)\n"
+    "  --no-repair          keep the tets as cut: by default the tets under 12 or over\n"
+    "                       162 degrees are repaired (local flips, collapses, smoothing)\n"
     "  --lattice KIND       background lattice: bcc (default: 12 tets a cell, better shaped)\n"
     "                       or five (five tets a cube, 2.3x fewer tets at the same resolution)\n"
     "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
@@ -384,6 +385,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                               {"--mesher", "", true},
                               {"--improve", "", false},
                               {"--repair", "", false},
+                              {"--no-repair", "", false},
                               {"--lattice", "", true},
                               {"--quiet", "-q", false},
                               {"--verbose", "-v", false},
@@ -406,7 +408,8 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     run.native = !a.has("--no-native");
     if (auto t = a.last("--tets")) run.tets = parse_count("--tets", *t, 1);
     run.improve = a.has("--improve");
-    run.repair = a.has("--repair");
+    if (a.has("--repair") && a.has("--no-repair")) throw UsageError{"--repair and --no-repair cannot be used together", ""};
+    run.repair = !a.has("--no-repair");  // --repair: the default, said explicitly
     if (auto l = a.last("--lattice")) {
         if (*l != "bcc" && *l != "five") {
             std::string close = lang::closest_match(*l, {"bcc", "five"});

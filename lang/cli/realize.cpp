@@ -189,18 +189,18 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                          std::to_string(target) + ") without degrading interfaces further");
     } else if (options_.repair) {
         // Repair what warping left (tets under 12 or over 162 degrees, near
-        // junctions and procedural boundaries): only the bad tets are worked
-        // on. The result is checked; a repair that broke conformity is
-        // dropped with a warning instead of being written.
+        // junctions and procedural boundaries), by default: only the bad tets
+        // are worked on. The result is checked; a repair that broke
+        // conformity is dropped with a warning instead of being written.
         ImproveOptions o;
-        o.progress = false;
+        o.progress = options_.verbosity > 0;
         o.repair_below_dihedral_deg = 12;
         o.repair_above_dihedral_deg = 162;
         o.length_scale = h;
         TetModel repaired = model;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
         if (!check_model(repaired).conforming()) {
-            strata::warn(name + ": --repair made a non-conforming model; writing the model without repair");
+            strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
             model = std::move(repaired);
             if (options_.verbosity > 1)

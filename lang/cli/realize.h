@@ -22,7 +22,7 @@ struct RunOptions {
     bool native = true;   // false: --no-native
     bool improve = false;      // --improve: mesh improvement after the lattice (paper §4.4)
     std::string lattice;       // --lattice bcc|five: the background lattice (empty: bcc)
-    bool repair = false;       // --repair: fix only the tets under 12 / over 162 degrees (fast)
+    bool repair = true;        // --no-repair turns off: fix the tets under 12 / over 162 degrees (local)
     std::size_t tets = 0;      // --tets N: simplification target (0: none) unless a volume sets tets
     std::string mesher;        // --mesher: "lattice" or "tetgen" ("" = lattice) unless a volume sets mesher
 };

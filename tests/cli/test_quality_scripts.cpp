@@ -1,7 +1,7 @@
 // Quality thresholds on real scripts (issue 6), read back from the written
 // model by `strata info --json`: the demo candy (stripes, an almond mesh,
-// layers) and a layered armadillo (../shared/data), each with --repair, and
-// without it where warping alone has a bound to keep.
+// layers), the wrapped almond candy (Figure 2c) and a layered armadillo
+// (../shared/data), with the default sliver repair, against --no-repair.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -32,19 +32,38 @@ Angles angles_of(const fs::path& dir, const std::string& model) {
     return a;
 }
 
-TEST(QualityScripts, DemoCandyRepairedStaysWithinBounds) {
+TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
-    auto r = run_strata("run '" + demo + "' -o repaired.vtu --repair -q", dir);
+    ASSERT_EQ(run_strata("run '" + demo + "' -o plain.vtu --no-repair -q", dir).exit_code, 0);
+    auto r = run_strata("run '" + demo + "' -o repaired.vtu -q", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    Angles a = angles_of(dir, "repaired.vtu");
+    Angles plain = angles_of(dir, "plain.vtu"), a = angles_of(dir, "repaired.vtu");
+    EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(a.conforming);
+    // repair is the default: without it stripe x layer junctions keep slivers
+    EXPECT_LT(plain.min, 5.0);
     // stripes x layers x the almond: junction tets keep the worst angles
-    EXPECT_GE(a.min, 8.0);
-    EXPECT_LE(a.max, 163.0);
+    EXPECT_GE(a.min, 10.0);
+    EXPECT_LE(a.max, 162.0);
 }
 
-TEST(QualityScripts, LayeredArmadilloRepairedStaysWithinBounds) {
+TEST(QualityScripts, WrappedAlmondCandyMeetsTheAngleGoals) {
+    // Figure 2c: layers wrapped around the almond and the candy
+    // (from_volume_surface). The wrapper's first layer meets the inner
+    // surfaces without a second cut, so nothing is left but junctions with
+    // the stripes, and repair takes the model to the issue's bounds.
+    auto dir = temp_dir("quality-almond2");
+    const fs::path paper = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper";
+    auto r = run_strata("run '" + (paper / "almond_candy_2.vol").string() + "' -o m.vtu -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    Angles a = angles_of(dir, "m.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_GE(a.min, 12.0);
+    EXPECT_LE(a.max, 162.0);
+}
+
+TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo");
     write_file(dir / "arm.vol",
@@ -55,17 +74,26 @@ TEST(QualityScripts, LayeredArmadilloRepairedStaysWithinBounds) {
                "             interior_layer { material = FLESH thickness = fill } }\n"
                "  resolution = 48\n}\n");
     const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
-    ASSERT_EQ(run_strata("run " + inc + "arm.vol -o plain.vtu -q", dir).exit_code, 0);
-    auto r = run_strata("run " + inc + "arm.vol -o repaired.vtu --repair -q", dir);
+    ASSERT_EQ(run_strata("run " + inc + "arm.vol -o plain.vtu --no-repair -q", dir).exit_code, 0);
+    auto r = run_strata("run " + inc + "arm.vol -o repaired.vtu -q", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     Angles plain = angles_of(dir, "plain.vtu"), rep = angles_of(dir, "repaired.vtu");
     EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(rep.conforming);
     // thin skin (about 2 h) and fingers a few cells wide: warping alone
-    // leaves slivers there; repair lifts them
+    // leaves slivers there (6.3 degrees); repair lifts them
     EXPECT_GT(rep.min, plain.min);
-    EXPECT_GE(rep.min, 8.0);
+    EXPECT_GE(rep.min, 12.0);
     EXPECT_LE(rep.max, 162.0);
+}
+
+TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
+    auto dir = temp_dir("quality-flags");
+    write_file(dir / "b.vol", "B = volume { distance_field = sphere { radius = 1 } layers = { interior_layer { material = M thickness = fill } } }\nM = material { }\n");
+    auto r = run_strata("run b.vol -o b.vtu --repair --no-repair", dir);
+    EXPECT_EQ(r.exit_code, 64);
+    EXPECT_NE(r.err.find("--repair and --no-repair cannot be used together"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "b.vtu"));
 }
 
 }  // namespace
