@@ -31,6 +31,28 @@ std::vector<std::pair<double, double>> material_intervals(const LayeredVolume& v
     return out;
 }
 
+// Where every inner volume holds fixed (not procedural) materials on one interval
+// (-inf, hi], the union of the inner materials is exactly
+// {min_v (value_v - hi_v) <= 0}: that expression (the union's signed
+// distance where the inner fields are distances) lets the band start from
+// |phi| / |grad phi| rather than from the axis crossings alone, which
+// overestimate the distance to a curved surface (by 0.05 h on balls of
+// 9 h radius). Empty if some volume is not of that form.
+void union_of_fixed_materials(const std::vector<std::vector<float>>& values,
+                              const std::vector<std::vector<std::pair<double, double>>>& intervals,
+                              std::vector<float>& phi) {
+    std::vector<double> hi;
+    for (const auto& iv : intervals) {
+        if (iv.size() != 1 || iv[0].first != -std::numeric_limits<double>::infinity()) return;
+        hi.push_back(iv[0].second);
+    }
+    if (values.empty()) return;
+    phi.assign(values[0].size(), std::numeric_limits<float>::infinity());
+    for (std::size_t v = 0; v < values.size(); ++v)
+        for (std::size_t u = 0; u < phi.size(); ++u)
+            phi[u] = std::min(phi[u], static_cast<float>(values[v][u] - hi[v]));
+}
+
 }  // namespace
 
 VolumeSurfaceField::VolumeSurfaceField(Scene inner, VolumeSurfaceOptions options)
@@ -123,7 +145,12 @@ void VolumeSurfaceField::sample(const Grid& g, double band, std::vector<float>& 
     };
     std::vector<float> dist;
     std::vector<std::uint8_t> known;
-    band_from_crossings(g, inside, fraction, nullptr, dist, known);
+    std::vector<float> phi;
+    bool procedural = false;  // a procedural substance may give no material anywhere
+    for (const LayeredVolume& vol : inner_.precedence)
+        for (const LayerRange& r : vol.ranges()) procedural = procedural || r.substance.is_procedural();
+    if (!procedural) union_of_fixed_materials(values, intervals, phi);
+    band_from_crossings(g, inside, fraction, phi.empty() ? nullptr : &phi, dist, known);
     bool any = false;
     for (std::size_t u = 0; u < n && !any; ++u) any = known[u] != 0;
     out.swap(dist);

@@ -97,6 +97,36 @@ TEST(VolumeSurface, RedistancedUnionOfBallsWithinOneCell) {
     EXPECT_GE(b.hi.x, 0.75 - 1e-12);
 }
 
+TEST(VolumeSurface, DistanceOutsideAUnionOfBallsHasNoBias) {
+    // Outside the union its distance is the smaller ball distance. The band
+    // starts from the inner fields' own values (distances here), not from
+    // the axis crossings alone, which overestimate the distance to a curved
+    // surface: a wrapping layer of 0.1 came out 4 % thin that way.
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
+    Grid g;
+    g.h = 0.05;
+    g.nx = 41;
+    g.ny = g.nz = 31;
+    g.origin = {-1.0, -0.75, -0.75};
+    std::vector<float> v;
+    f->sample(g, 1e30, v);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                Vec3 p = g.point(i, j, k);
+                double exact = std::min(length(p - balls.c1), length(p - balls.c2)) - balls.r;
+                if (exact < 0 || exact > 0.3) continue;
+                double e = v[g.index(i, j, k)] - exact;
+                sum += e, worst = std::max(worst, std::fabs(e)), ++n;
+            }
+    ASSERT_GT(n, 1000);
+    EXPECT_LT(std::fabs(sum / n), 0.03 * g.h);
+    EXPECT_LT(worst, 0.25 * g.h);
+}
+
 TEST(VolumeSurface, ExteriorLayersOfTheInnerVolumeAreMaterial) {
     // A ball with a 0.1 exterior layer: the outer surface is the r + 0.1 sphere.
     Scene s;
@@ -224,9 +254,7 @@ TEST(VolumeSurface, WrapperMeetsTheInnerVolumesWithoutAGap) {
     auto lens = [&](double r) { return kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0; };
     auto union_volume = [&](double r) { return 2 * ball(r) - lens(r); };
     EXPECT_NEAR(vol[0] / ball(0.45), 1.0, 0.01);
-    // (the wrapper's outer level comes from first-order fast marching, which
-    // puts it about 0.1 h inside the true offset here: 4 % of a 2 h shell)
-    EXPECT_NEAR(vol[2] / (union_volume(0.55) - union_volume(0.45)), 1.0, 0.05);
+    EXPECT_NEAR(vol[2] / (union_volume(0.55) - union_volume(0.45)), 1.0, 0.015);
     // Without the rule (two cuts a hair apart) the same scene has air inside.
     const TetModel apart = mesh_wrapped_balls(balls, false);
     int apart_inner = 0;
