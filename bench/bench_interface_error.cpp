@@ -1,0 +1,133 @@
+// Where the interface error of a mesh-based model comes from: the distance
+// from the meshed interfaces of the layered armadillo (a skin of 3 % of its
+// size over a core, the model of bench_quality) to the true level sets of
+// the exact mesh distance, by interface and percentile, in units of h, for
+// the default pipeline (BCC lattice, warped, repaired) at several
+// resolutions. Baseline in the same run: the same measure on the interface
+// of the trilinear interpolant of the very samples the mesher cuts (points
+// on the sampled level set found by bisection along lattice edges), which
+// no lattice mesher of those samples can beat.
+//
+//   bench_interface_error [cells...]      (default 36 48 72)
+//
+// The goal (interface Hausdorff <= 0.1 h) is met by the bulk of
+// the interface; the maximum sits where the armadillo has features of a
+// few cells (fingers, ears, the skin level inside them), where the sampled
+// field itself is that far from the true distance.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/bench_scene.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/mesh_improve.h"
+#include "runtime/mesh_io.h"
+#include "runtime/mesh_sdf.h"
+#include "runtime/sampled_scene.h"
+
+namespace {
+using namespace strata;
+
+struct Spread {
+    double mean = 0, p50 = 0, p99 = 0, p999 = 0, max = 0;
+    std::size_t n = 0;
+};
+
+Spread spread(std::vector<double> e, double h) {
+    Spread s;
+    s.n = e.size();
+    if (e.empty()) return s;
+    std::sort(e.begin(), e.end());
+    auto at = [&](double q) { return e[std::min(e.size() - 1, static_cast<std::size_t>(q * (e.size() - 1)))] / h; };
+    double sum = 0;
+    for (double x : e) sum += x;
+    s.mean = sum / e.size() / h;
+    s.p50 = at(0.5), s.p99 = at(0.99), s.p999 = at(0.999), s.max = e.back() / h;
+    return s;
+}
+
+void print(int cells, const char* what, const char* iface, const Spread& s) {
+    std::printf("| %5d | %-22s | %-11s | %8zu | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f |\n", cells, what, iface, s.n, s.mean,
+                s.p50, s.p99, s.p999, s.max);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string arm = "/work/shared/data/meshes/armadillo.obj";
+    if (!std::filesystem::exists(arm)) {
+        std::printf("skipped: %s is absent\n", arm.c_str());
+        return 0;
+    }
+    std::vector<int> cells;
+    for (int i = 1; i < argc; ++i) cells.push_back(std::atoi(argv[i]));
+    if (cells.empty()) cells = {36, 48, 72};
+    MeshFieldOptions mo;
+    mo.warn = false;
+    auto field = std::make_shared<MeshField>(read_mesh(arm), "armadillo.obj", mo);
+    Box b = field->bounds();
+    const double size = std::max({b.size().x, b.size().y, b.size().z}), skin = 0.03 * size;
+    Scene scene;
+    scene.materials = bench::table({"skin", "flesh"});
+    LayeredVolume v;
+    v.name = "armadillo";
+    v.field = field;
+    v.interior = {LayerSpec{bench::mat(0), skin, false}, LayerSpec{bench::mat(1), 0, true}};
+    scene.precedence.push_back(v);
+
+    std::printf("| cells | interface of           | level       |  samples |  mean  |  p50   |  p99   |  p99.9 |  max   |\n");
+    std::printf("|-------|------------------------|-------------|----------|--------|--------|--------|--------|--------|\n");
+    for (int c : cells) {
+        SamplingOptions so;
+        so.resolution = c;
+        SampledScene ss = sample_scene(scene, so);
+        const Grid& g = ss.grid;
+        const double h = g.h;
+        // the baseline: the sampled level sets themselves (bisection of the
+        // trilinear interpolant, i.e. linear along each lattice edge)
+        for (double level : {0.0, -skin}) {
+            std::vector<double> e;
+            const auto& val = ss.volumes[0].values;
+            for (int k = 0; k < g.nz; ++k)
+                for (int j = 0; j < g.ny; ++j)
+                    for (int i = 0; i < g.nx; ++i)
+                        for (int d = 0; d < 3; ++d) {
+                            int i2 = i + (d == 0), j2 = j + (d == 1), k2 = k + (d == 2);
+                            if (i2 >= g.nx || j2 >= g.ny || k2 >= g.nz) continue;
+                            const double a = val[g.index(i, j, k)] - level, bb = val[g.index(i2, j2, k2)] - level;
+                            if ((a < 0) == (bb < 0)) continue;
+                            const double t = a / (a - bb);
+                            const Vec3 p = g.point(i, j, k) + (g.point(i2, j2, k2) - g.point(i, j, k)) * t;
+                            e.push_back(std::fabs(field->eval(p) - level));
+                        }
+            print(c, "sampled field (edges)", level == 0 ? "0 (outside)" : "-skin", spread(std::move(e), h));
+        }
+        LatticeOptions lo;
+        lo.progress = false;
+        TetModel m = mesh_lattice(ss, scene.materials, lo);
+        ImproveOptions io;
+        io.repair_below_dihedral_deg = 12;
+        io.repair_above_dihedral_deg = 162;
+        io.length_scale = h;
+        improve_mesh(m, io);
+        std::vector<double> outer, inner;
+        for (const InterfaceSurface& is : m.interface_surfaces()) {
+            const bool outside = is.b == kNoMaterial;
+            const double level = outside ? 0.0 : -skin;
+            for (const auto& t : is.mesh.triangles) {
+                const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
+                for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? outer : inner).push_back(std::fabs(field->eval(x) - level));
+            }
+        }
+        print(c, "model (bcc, repaired)", "0 (outside)", spread(std::move(outer), h));
+        print(c, "model (bcc, repaired)", "-skin", spread(std::move(inner), h));
+    }
+    std::printf("(distances |d(p) - level| / h; d = exact mesh distance; model samples: interface vertices and "
+                "triangle centroids)\n");
+    return 0;
+}
