@@ -858,6 +858,7 @@ TetModel Mesher::run(LatticeStats* stats) {
         if (range_by_tag_[tag]->substance.is_procedural()) procedural_group(tag);
     std::vector<int8_t>().swap(cls_);
     TetModel model = assemble();
+    model.lattice_spacing = g_.h;
     progress_.reset();
     st_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats) *stats = st_;

@@ -91,6 +91,8 @@ MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
         }
         if (opt.length_scale > 0) {
             h = opt.length_scale;
+        } else if (m.lattice_spacing > 0) {
+            h = m.lattice_spacing;
         } else if (nt > 0) {
             std::nth_element(vols.begin(), vols.begin() + nt / 2, vols.end());
             h = std::cbrt(6.0 * vols[nt / 2]);
@@ -114,6 +116,8 @@ MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
         }
         if (opt.length_scale > 0) {
             h = opt.length_scale;
+        } else if (m.lattice_spacing > 0) {
+            h = m.lattice_spacing;
         } else if (nt > 0) {
             const int32_t stride = std::max<int32_t>(1, nt / 65536);
             std::vector<double> sample;

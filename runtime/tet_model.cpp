@@ -21,7 +21,8 @@ TetModel::TetModel(const TetModel& o)
       tet_material(o.tet_material),
       tet_params(o.tet_params),
       boundary(o.boundary),
-      materials(o.materials) {}
+      materials(o.materials),
+      lattice_spacing(o.lattice_spacing) {}
 
 TetModel& TetModel::operator=(const TetModel& o) {
     if (this == &o) return *this;

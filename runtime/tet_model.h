@@ -73,6 +73,10 @@ public:
     std::vector<TetParams> tet_params;           // empty, or one per tet
     std::vector<BoundaryTriangle> boundary;
     MaterialTable materials;
+    // The spacing h of the lattice the model was meshed on (tolerances of
+    // improvement, repair and TetGen are in h); 0 if unknown (read from a
+    // file, built by hand): then it is estimated (lattice_spacing_estimate).
+    double lattice_spacing = 0;
 
     TetModel() = default;
     TetModel(const TetModel& o);

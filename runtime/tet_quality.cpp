@@ -92,6 +92,7 @@ std::vector<double> model_tet_qualities(const TetModel& m, double desired_count,
 }
 
 double lattice_spacing_estimate(const TetModel& m) {
+    if (m.lattice_spacing > 0) return m.lattice_spacing;
     if (m.tets.empty()) return 0;
     std::vector<double> v(m.tets.size());
     for (int32_t t = 0; t < m.num_tets(); ++t) v[t] = std::abs(m.tet_volume(t));

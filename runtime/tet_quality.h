@@ -38,11 +38,11 @@ DihedralRange tet_dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, co
 // count (desired_count <= 0: the model's own count).
 std::vector<double> model_tet_qualities(const TetModel& model, double desired_count = 0, double alpha = kQualityAlpha);
 
-// The lattice spacing h a model was built with, estimated from its tets:
-// cube root of six times the median tet volume (exact for the five-tet
-// lattice, whose corner tets have volume h^3 / 6; the BCC lattice's tets
-// have h^3 / 12, so it gives 0.79 h there: pass the real h where known, as
-// the binding layer does). 0 for an empty model.
+// The lattice spacing h a model was built with: TetModel::lattice_spacing
+// if set (mesh_lattice sets it), else estimated from its tets: cube root of
+// six times the median tet volume (exact for the five-tet lattice, whose
+// corner tets have volume h^3 / 6; the BCC lattice's tets have h^3 / 12, so
+// it gives 0.79 h there). 0 for an empty model.
 double lattice_spacing_estimate(const TetModel& model);
 
 // Tets whose smallest dihedral angle is below `deg` degrees.

@@ -139,8 +139,18 @@ TEST(TetQuality, LatticeSpacingOfTheFiveTetLattice) {
     o.progress = false;
     o.kind = LatticeKind::Five;
     TetModel m = mesh_lattice(s, test::table({"stone"}), o);
+    EXPECT_EQ(m.lattice_spacing, 0.5);  // the mesher says
+    m.lattice_spacing = 0;              // as if read from a file: estimated
     EXPECT_NEAR(lattice_spacing_estimate(m), 0.5, 1e-12);
     EXPECT_EQ(lattice_spacing_estimate(TetModel()), 0.0);
+    // BCC: known from the mesher, even though its tets (h^3 / 12) would
+    // make the estimate 0.79 h; copies keep it
+    o.kind = LatticeKind::Bcc;
+    TetModel b = mesh_lattice(s, test::table({"stone"}), o);
+    TetModel copy = b;
+    EXPECT_EQ(lattice_spacing_estimate(copy), 0.5);
+    b.lattice_spacing = 0;
+    EXPECT_NEAR(lattice_spacing_estimate(b), 0.5 * std::cbrt(0.5), 1e-9);
 }
 
 }  // namespace
