@@ -14,6 +14,7 @@ namespace fs = std::filesystem;
 using strata::test::run_strata;
 using strata::test::shared_data;
 using strata::test::temp_dir;
+using strata::test::read_file;
 using strata::test::write_file;
 
 struct Angles {
@@ -87,6 +88,28 @@ TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     EXPECT_GT(rep.min, plain.min);
     EXPECT_GE(rep.min, 12.0);
     EXPECT_LE(rep.max, 162.0);
+}
+
+TEST(QualityScripts, RepairedStripesAreTheSameForAnyThreadCount) {
+    // warping, sliding (stripes across a layer) and the default repair together
+    auto dir = temp_dir("quality-threads");
+    write_file(dir / "s.vol",
+               "A = material { }\nB = material { }\nC = material { }\n"
+               "S = stripes { axis = { 1 0.3 0 } period = 0.3 materials = { A B } }\n"
+               "BALL = precedence {\n"
+               "  volume_1 = volume { distance_field = sphere { center = { 0.5 0 0 } radius = 0.4 }\n"
+               "                      layers = { interior_layer { material = C thickness = fill } } }\n"
+               "  volume_2 = volume { distance_field = sphere { radius = 1 }\n"
+               "                      layers = { interior_layer { material = S thickness = 0.2 }\n"
+               "                                 interior_layer { material = C thickness = fill } }\n"
+               "                      resolution = 28 } }\n");
+    auto one = run_strata("run s.vol -o one.vtu --threads 1 -v", dir);
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    ASSERT_EQ(run_strata("run s.vol -o two.vtu --threads 2 -q", dir).exit_code, 0);
+    EXPECT_NE(one.err.find("repair:"), std::string::npos) << one.err;  // there was something to repair
+    std::string a = read_file(dir / "one.vtu"), b = read_file(dir / "two.vtu");
+    EXPECT_GT(a.size(), 10000u);
+    EXPECT_TRUE(a == b) << "the .vtu files differ between 1 and 2 threads";
 }
 
 TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
