@@ -156,6 +156,7 @@ private:
     void warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
                          std::vector<std::pair<int32_t, int32_t>>& pairs);
     bool keeps_levels(int32_t a, int32_t b, double t, int w, double level) const;
+    bool edge_in_levels(int32_t v, const std::vector<std::array<int32_t, 2>>& others, int w, double level) const;
     void assign_tags();
     void procedural_group(int tag);
     TetModel assemble();
@@ -573,7 +574,10 @@ void Mesher::warp_level(int w, double level) {
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
-    if (opt_.slide) acc.slidable = [](int32_t) { return true; };
+    if (opt_.slide) {
+        acc.slidable = [](int32_t) { return true; };
+        acc.edge_in_interfaces = [&](int32_t v, int32_t, const auto& others) { return edge_in_levels(v, others, w, level); };
+    }
     detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
     count_warps(ws);
 }
@@ -609,7 +613,10 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
-    if (opt_.slide) acc.slidable = [&](int32_t v) { return v < slidable_below_; };
+    if (opt_.slide) {
+        acc.slidable = [&](int32_t v) { return v < slidable_below_; };
+        acc.edge_in_interfaces = [&](int32_t v, int32_t, const auto& others) { return edge_in_levels(v, others, -1, NAN); };
+    }
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 
@@ -642,6 +649,28 @@ bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) c
             }
         }
         return true;
+}
+
+// An edge from v lies in every bound v is on (but `level` of volume w): for
+// each, among the tets around the edge (their other two vertices in
+// `others`) some lie strictly below and some strictly above it.
+bool Mesher::edge_in_levels(int32_t v, const std::vector<std::array<int32_t, 2>>& others, int w, double level) const {
+    for (int q = 0; q < nvol_; ++q) {
+        const double e = vols_[q].eps;
+        auto side = [&](double y, double l) { return y < l - e ? -1 : (y > l + e ? 1 : 0); };
+        const double xv = value(v, q);
+        for (double l : vols_[q].bounds) {
+            if ((q == w && l == level) || side(xv, l) != 0) continue;
+            bool below = false, above = false;
+            for (const auto& o : others) {
+                const int s = side(value(o[0], q), l) + side(value(o[1], q), l);
+                below = below || s < 0;
+                above = above || s > 0;
+            }
+            if (!below || !above) return false;
+        }
+    }
+    return true;
 }
 
 void Mesher::assign_tags() {

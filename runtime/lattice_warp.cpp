@@ -58,7 +58,23 @@ public:
 
 private:
     Tet& tet(const StarRef& r) { return chunks_[r.chunk].tets[r.index]; }
-    bool slides(int32_t v) const { return acc_.slidable && acc_.keeps_other_levels && acc_.slidable(v); }
+    bool slides(int32_t v) const {
+        return acc_.slidable && acc_.keeps_other_levels && acc_.edge_in_interfaces && acc_.slidable(v);
+    }
+    // Edge (v, u) of candidate c's star lies in v's interfaces.
+    bool slide_edge(int32_t c, int32_t v, int32_t u) {
+        others_.clear();
+        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
+            const Tet& t = tet(star_[s]);
+            if (std::find(t.begin(), t.end(), u) == t.end()) continue;
+            std::array<int32_t, 2> o{};
+            int k = 0;
+            for (int32_t x : t)
+                if (x != v && x != u) o[k++] = x;
+            others_.push_back(o);
+        }
+        return acc_.edge_in_interfaces(v, u, others_);
+    }
 
     // Nearest crossings of every lattice vertex within alpha (parallel,
     // then sorted: deterministic).
@@ -207,7 +223,7 @@ private:
                 if (cls_[u] != -cls_[v]) continue;
                 double t = acc_.crossing(v, u);
                 if (!(t < best || (t == best && target >= 0 && u < target))) continue;
-                if (sliding && !acc_.keeps_other_levels(v, u, t)) continue;
+                if (sliding && (!acc_.keeps_other_levels(v, u, t) || !slide_edge(c, v, u))) continue;
                 best = t, target = u;
             }
         if (target < 0) return;
@@ -270,6 +286,7 @@ private:
     std::vector<StarRef> star_;
     std::vector<int32_t> star_begin_;
     std::vector<int32_t> cur_;                     // current id of each candidate
+    std::vector<std::array<int32_t, 2>> others_;   // slide_edge's scratch
     std::unordered_map<int32_t, int32_t> warped_;  // new vertex -> candidate
     WarpStats st_;
 };

@@ -30,6 +30,7 @@
 // order of their distance to the level (fraction of the edge, then id), so
 // the result does not depend on the thread count.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -61,6 +62,13 @@ struct WarpAccess {
     // meeting at a junction) then moves that vertex onto the junction
     // instead of leaving a needle beside it. Null: none.
     std::function<bool(int32_t v)> slidable;
+    // For a slide of v towards u: does edge (v, u) lie in every interface v
+    // is on? Both ends on a level set do not make the edge part of it (the
+    // level set may only touch it: then sliding would carry v off the
+    // surface, into one side). `others` holds the other two vertices of each
+    // tet around the edge; true if, for every bound v is on, some of those
+    // tets lie below it and some above. Required with slidable.
+    std::function<bool(int32_t v, int32_t u, const std::vector<std::array<int32_t, 2>>& others)> edge_in_interfaces;
 };
 
 struct WarpStats {
