@@ -104,7 +104,10 @@ std::vector<BuiltinSpec> build_table() {
                           bounded(def("poisson_ratio", F, "0.3", "Poisson's ratio"), 0, 0.5, false, true),
                           non_negative(def("toughness", F, "1.0e6",
                                            "fracture threshold: the principal stress (Pa) at which it cracks")),
-                          bounded(def("shininess", F, "0.0", "specular shininess for rendering"), 0, 1)}));
+                          bounded(def("shininess", F, "0.0", "specular shininess for rendering"), 0, 1),
+                          non_negative(opt("accuracy", F,
+                              "mesher = adaptive: how far every interface of this material may stray from its level "
+                              "set where tets stay coarse (distance units); 0 keeps them at the lattice spacing"))}));
     }
 
     // --- layers ------------------------------------------------------------

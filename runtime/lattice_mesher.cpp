@@ -149,6 +149,7 @@ private:
     bool cell_is_air(const int32_t* corner) const;
     void generate_adaptive_tets();
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
+    MaterialId sample_material(std::size_t at) const;
     void cut_level(int w, double level);
     void warp_level(int w, double level);
     void count_warps(const detail::WarpStats& ws);
@@ -176,6 +177,7 @@ private:
     int32_t G_ = 0;
     int32_t warpable_ = 0;  // ids below are warpable: lattice points (and Bcc cell centres)
     int nvol_ = 0;
+    bool material_accuracy_ = false;  // some material has an accuracy (adaptive)
     std::vector<VolumeInfo> vols_;
     std::vector<const LayerRange*> range_by_tag_;
     std::vector<Vec3> npos_;
@@ -188,6 +190,8 @@ private:
 
 void Mesher::setup_volumes() {
     nvol_ = static_cast<int>(sc_.volumes.size());
+    for (const Material& m : mt_.all())
+        if (m.accuracy >= 0) material_accuracy_ = true;
     vols_.resize(nvol_);
     int offset = 0;
     for (int w = 0; w < nvol_; ++w) {
@@ -245,8 +249,14 @@ void Mesher::setup_volumes() {
                 vi.levels.push_back(L);
                 // the stricter of the two layers it bounds
                 double acc = INFINITY;
-                for (int r : {below, above})
-                    if (r >= 0 && rs[r].accuracy >= 0) acc = std::min(acc, rs[r].accuracy);
+                for (int r : {below, above}) {
+                    if (r < 0) continue;
+                    if (rs[r].accuracy >= 0) acc = std::min(acc, rs[r].accuracy);
+                    const Substance& sub = rs[r].substance;
+                    if (!sub.is_procedural() && sub.material >= 0 && sub.material < mt_.size() &&
+                        mt_[sub.material].accuracy >= 0)
+                        acc = std::min(acc, mt_[sub.material].accuracy);
+                }
                 if (!std::isfinite(acc)) acc = opt_.adaptive_accuracy >= 0 ? opt_.adaptive_accuracy : 0.05 * g_.h;
                 vi.level_accuracy.push_back(acc);
             }
@@ -393,10 +403,21 @@ void Mesher::generate_bcc_tets() {
 
 // The adaptive lattice's predicate: Refine where a level crosses the tet's
 // bounding box (samples inside it on both sides) unless the tet's linear
-// interpolant is accurate there, or where a procedural substance needs the
-// lattice spacing; Keep where some volume gives a material or a level is
-// near (warping needs the stars of near-level vertices complete); else the
-// tet is air.
+// interpolant puts the level where the samples do, or where a procedural
+// substance needs the lattice spacing; Keep where some volume gives a
+// material or a level is near (warping needs the stars of near-level
+// vertices complete); else the tet is air.
+//
+// "Puts the level where the samples do": the interface the tet makes is the
+// level set of its interpolant I, and at a point q of it the true field is
+// f(q) = L + (f - I)(q), so for a distance-like field the interface strays
+// by about |f - I| there (paper §4.4: "collapse grid cells that are
+// accurately represented by interpolation"). The test reads f - I at the
+// lattice points inside the tet that lie within a lattice spacing (plus the
+// tolerance) of the level by I or by f -- errors far from the level move no
+// interface -- against that level's tolerance: its layers' accuracy, its
+// materials' accuracy (and that of every material meeting in the tet, when
+// some material sets one), else LatticeOptions::adaptive_accuracy.
 CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     int lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
@@ -405,7 +426,11 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     }
     bool material = false, near = false, crossed = false;
     double tol = INFINITY;
-    std::array<int, 32> crossing_volumes;
+    struct Crossing {
+        int w;
+        double level, tol;
+    };
+    std::array<Crossing, 32> crossing;
     int ncross = 0;
     for (int w = 0; w < nvol_; ++w) {
         const VolumeInfo& vi = vols_[w];
@@ -420,13 +445,15 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         bool here = false;
         for (std::size_t l = 0; l < vi.levels.size(); ++l) {
             const double L = vi.levels[l];
-            if (L >= mn - vi.eps && L <= mx + vi.eps) here = true, tol = std::min(tol, vi.level_accuracy[l]);
+            if (L >= mn - vi.eps && L <= mx + vi.eps) {
+                here = true, tol = std::min(tol, vi.level_accuracy[l]);
+                if (ncross == static_cast<int>(crossing.size())) return CellVerdict::Refine;
+                crossing[ncross++] = {w, L, vi.level_accuracy[l]};
+            }
             if (L >= mn - margin && L <= mx + margin) near = true;
         }
         if (here) {
             crossed = true;
-            if (ncross == static_cast<int>(crossing_volumes.size())) return CellVerdict::Refine;
-            crossing_volumes[ncross++] = w;
         } else if (substance_key(w, range_of(w, mn)) >= 0) {
             material = true;
             if (vi.sv->ranges[range_of(w, mn)].substance.is_procedural()) return CellVerdict::Refine;
@@ -440,7 +467,7 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         return CellVerdict::Drop;
     }
     if (t.finest() || !(tol > 0)) return CellVerdict::Refine;
-    // accurate enough to stay coarse? every lattice point inside the tet
+    // the lattice points inside the tet (barycentric coordinates >= 0)
     const Vec3 P[4] = {Vec3{double(t.v[0][0]), double(t.v[0][1]), double(t.v[0][2])},
                        Vec3{double(t.v[1][0]), double(t.v[1][1]), double(t.v[1][2])},
                        Vec3{double(t.v[2][0]), double(t.v[2][1]), double(t.v[2][2])},
@@ -448,25 +475,66 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     const double vol = signed_volume(P[0], P[1], P[2], P[3]);
     std::size_t corner[4];
     for (int i = 0; i < 4; ++i) corner[i] = g_.index(t.v[i][0], t.v[i][1], t.v[i][2]);
-    for (int k = lo[2]; k <= hi[2]; ++k)
-        for (int j = lo[1]; j <= hi[1]; ++j)
-            for (int i = lo[0]; i <= hi[0]; ++i) {
-                const Vec3 p{double(i), double(j), double(k)};
-                double b[4];
-                b[0] = signed_volume(p, P[1], P[2], P[3]) / vol;
-                b[1] = signed_volume(P[0], p, P[2], P[3]) / vol;
-                b[2] = signed_volume(P[0], P[1], p, P[3]) / vol;
-                b[3] = 1 - b[0] - b[1] - b[2];
-                if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9 || b[3] < -1e-9) continue;
-                const std::size_t at = g_.index(i, j, k);
-                for (int c = 0; c < ncross; ++c) {
-                    const int w = crossing_volumes[c];
-                    const float* f = vols_[w].samples;
-                    double interp = b[0] * f[corner[0]] + b[1] * f[corner[1]] + b[2] * f[corner[2]] + b[3] * f[corner[3]];
-                    if (std::abs(interp - f[at]) > tol) return CellVerdict::Refine;
+    auto for_inside = [&](auto&& f) {
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    const Vec3 p{double(i), double(j), double(k)};
+                    double b[4];
+                    b[0] = signed_volume(p, P[1], P[2], P[3]) / vol;
+                    b[1] = signed_volume(P[0], p, P[2], P[3]) / vol;
+                    b[2] = signed_volume(P[0], P[1], p, P[3]) / vol;
+                    b[3] = 1 - b[0] - b[1] - b[2];
+                    if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9 || b[3] < -1e-9) continue;
+                    if (!f(g_.index(i, j, k), b)) return false;
                 }
+        return true;
+    };
+    // Materials with an accuracy of their own: the strictest of those met in
+    // the tet holds every level crossing it (the interface between two
+    // volumes' materials is a level of the higher one only).
+    if (material_accuracy_) {
+        std::array<MaterialId, 8> seen;
+        int nseen = 0;
+        bool several = false;
+        for_inside([&](std::size_t at, const double*) {
+            const MaterialId m = sample_material(at);
+            if (std::find(seen.begin(), seen.begin() + nseen, m) == seen.begin() + nseen) {
+                if (nseen == static_cast<int>(seen.size())) return false;
+                seen[nseen++] = m;
             }
-    return CellVerdict::Keep;
+            several = nseen > 1;
+            return true;
+        });
+        double mt = INFINITY;
+        if (several)
+            for (int s = 0; s < nseen; ++s)
+                if (seen[s] >= 0 && mt_[seen[s]].accuracy >= 0) mt = std::min(mt, mt_[seen[s]].accuracy);
+        if (!(mt > 0)) return CellVerdict::Refine;
+        for (int c = 0; c < ncross; ++c) crossing[c].tol = std::min(crossing[c].tol, mt);
+    }
+    const double band = g_.h;
+    const bool accurate = for_inside([&](std::size_t at, const double* b) {
+        for (int c = 0; c < ncross; ++c) {
+            const float* f = vols_[crossing[c].w].samples;
+            const double interp = b[0] * f[corner[0]] + b[1] * f[corner[1]] + b[2] * f[corner[2]] + b[3] * f[corner[3]];
+            const double L = crossing[c].level, e = std::abs(interp - f[at]);
+            if (std::min(std::abs(interp - L), std::abs(f[at] - L)) > band + crossing[c].tol) continue;
+            if (e > crossing[c].tol) return false;
+        }
+        return true;
+    });
+    return accurate ? CellVerdict::Keep : CellVerdict::Refine;
+}
+
+// The material the mesher gives lattice point `at` (kNoMaterial for air or
+// a procedural substance), read from its samples as assign_tags reads a tet.
+MaterialId Mesher::sample_material(std::size_t at) const {
+    for (int w = 0; w < nvol_; ++w) {
+        const int r = range_of(w, static_cast<double>(vols_[w].samples[at]));
+        if (substance_key(w, r) >= 0) return vols_[w].sv->ranges[r].substance.material;
+    }
+    return kNoMaterial;
 }
 
 void Mesher::generate_adaptive_tets() {

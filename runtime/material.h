@@ -15,6 +15,10 @@ struct Material {
     double poisson_ratio = 0.3;
     double toughness = 1.0e3;        // fracture threshold (J/m^2)
     double shininess = 0.0;          // 0..1
+    // Adaptive lattice (LatticeOptions::adaptive): every interface of this
+    // material is held to this accuracy (distance units; 0 = lattice
+    // spacing); < 0: none of its own. A meshing setting, not written out.
+    double accuracy = -1;
 };
 
 using MaterialId = int;

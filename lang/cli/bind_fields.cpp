@@ -161,6 +161,7 @@ MaterialId FieldBinder::material(const Node& node) {
     m.poisson_ratio = num(node, "poisson_ratio");
     m.toughness = num(node, "toughness");
     m.shininess = num(node, "shininess");
+    if (node.arg("accuracy")) m.accuracy = num(node, "accuracy");
     if (materials_.find(m.name) != kNoMaterial)
         throw BindError(node.range, "two different materials are named '" + m.name + "'", 65,
                         "give one of them another name = \"...\"");

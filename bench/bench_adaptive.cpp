@@ -1,0 +1,185 @@
+// Adaptive lattice vs the uniform default (warped BCC) at equal interface
+// error (issue 6: "adaptive meshes <= 40 % of the uniform tet count at equal
+// interface error").
+//
+//   bench_adaptive [adaptive_cells=96] [uniform_cells=32,40,...] [levels=3,4,5] [accuracies=0,0.02,0.05]
+//
+// Three nested spheres r = 1, 0.8, 0.5 (one volume, interior layers) on
+// [-1.1, 1.1]^3. Interface error: the sampled one-sided Hausdorff distance
+// from the model's interfaces (triangle corners, edge midpoints, centroids)
+// to the true spheres, in absolute units (so rows at different resolutions
+// compare), and its RMS over the same samples. Uniform rows (LatticeKind::Bcc,
+// warp 0.3: the default) are run at several resolutions; log(tets) and
+// log(error) are fitted against log(cells) over them, and each adaptive
+// row is compared with the uniform count the fit gives at the adaptive
+// row's error ("fit"), and with the smallest uniform row in the run at least
+// as accurate ("row"). Rows "+rep" are followed by the --repair pass
+// (improve_mesh repair mode, 12 .. 162 degrees).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench/bench_scene.h"
+#include "runtime/implicit_fields.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/mesh_improve.h"
+#include "runtime/model_check.h"
+#include "runtime/sampled_scene.h"
+#include "runtime/tet_quality.h"
+
+namespace {
+using namespace strata;
+
+struct Row {
+    std::string label;
+    int cells = 0;
+    double h = 0;
+    std::size_t tets = 0;
+    double seconds = 0, min_dih = 0, max_dih = 0, mean_rr = 0, vol_err = 0, hausdorff = 0, rms = 0;
+    std::size_t below12 = 0;
+    bool conforming = false;
+};
+
+SampledScene spheres(int cells, MaterialTable& mt) {
+    Scene scene;
+    scene.materials = bench::table({"crust", "mantle", "core"});
+    LayeredVolume v;
+    v.name = "ball";
+    v.field = make_sphere({0, 0, 0}, 1.0);
+    v.interior = {LayerSpec{bench::mat(0), 0.2, false}, LayerSpec{bench::mat(1), 0.3, false},
+                  LayerSpec{bench::mat(2), 0, true}};
+    scene.precedence.push_back(v);
+    SamplingOptions so;
+    so.resolution = cells;
+    mt = scene.materials;
+    return sample_scene(scene, so);
+}
+
+Row measure(const std::string& label, int cells, LatticeOptions lo, bool repair, double accuracy_h = -1) {
+    MaterialTable mt;
+    SampledScene ss = spheres(cells, mt);
+    Row r;
+    r.label = label;
+    r.cells = cells;
+    r.h = ss.grid.h;
+    if (accuracy_h >= 0) lo.adaptive_accuracy = accuracy_h * ss.grid.h;
+    auto t0 = std::chrono::steady_clock::now();
+    TetModel m = mesh_lattice(ss, mt, lo);
+    if (repair) {
+        ImproveOptions io;
+        io.progress = false;
+        io.repair_below_dihedral_deg = 12;
+        io.repair_above_dihedral_deg = 162;
+        io.length_scale = ss.grid.h;
+        improve_mesh(m, io);
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.tets = m.tets.size();
+    QualityStats q = measure_quality(m);
+    r.min_dih = q.min_dihedral_deg, r.max_dih = q.max_dihedral_deg, r.mean_rr = q.mean_radius_ratio;
+    r.below12 = count_tets_below_dihedral(m, 12.0);
+    r.conforming = check_model(m).conforming();
+    const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
+    std::vector<double> vol(3, 0.0);
+    for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
+    for (int i = 0; i < 3; ++i) r.vol_err = std::max(r.vol_err, std::abs(vol[i] - want[i]) / want[i]);
+    double sum2 = 0;
+    std::size_t n = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        const double R = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
+        for (const auto& t : s.mesh.triangles) {
+            const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
+            for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0}) {
+                const double e = std::abs(length(p) - R);
+                r.hausdorff = std::max(r.hausdorff, e);
+                sum2 += e * e;
+                ++n;
+            }
+        }
+    }
+    r.rms = n ? std::sqrt(sum2 / n) : 0;
+    return r;
+}
+
+void print(const Row& r, const std::string& vs) {
+    std::printf("| %-22s | %4d | %8zu | %6.2f | %6.2f | %6.1f | %5zu | %5.3f | %6.3f %% | %.2e | %.2e | %-3s | %s\n",
+                r.label.c_str(), r.cells, r.tets, r.seconds, r.min_dih, r.max_dih, r.below12, r.mean_rr, 100 * r.vol_err,
+                r.hausdorff, r.rms, r.conforming ? "yes" : "NO", vs.c_str());
+    std::fflush(stdout);
+}
+
+std::vector<double> parse(const char* s) {
+    std::vector<double> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(std::atof(item.c_str()));
+    return out;
+}
+
+// Least-squares line y = a + b x.
+std::pair<double, double> fit(const std::vector<double>& x, const std::vector<double>& y) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double n = static_cast<double>(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
+    const double b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    return {(sy - b * sx) / n, b};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const int cells = argc > 1 ? std::atoi(argv[1]) : 96;
+    const std::vector<double> ucells = parse(argc > 2 ? argv[2] : "32,40,48,56,64,72");
+    const std::vector<double> levels = parse(argc > 3 ? argv[3] : "3,4,5");
+    const std::vector<double> accs = parse(argc > 4 ? argv[4] : "0,0.02,0.05");
+
+    std::printf("| lattice                | cells|     tets |      s | min dih| max dih| <12 d | mean RR| vol err  | Hausdorff| RMS err  | conf | vs uniform BCC at equal Hausdorff: fit | row | at equal RMS\n");
+    std::printf("|------------------------|------|----------|--------|--------|--------|-------|--------|----------|----------|----------|------|------\n");
+    std::vector<Row> uni;
+    for (double c : ucells) {
+        LatticeOptions lo;
+        lo.progress = false;
+        uni.push_back(measure("uniform BCC (default)", static_cast<int>(c), lo, false));
+        print(uni.back(), "");
+    }
+    std::vector<double> lx, le, lr, lt;
+    for (const Row& u : uni)
+        lx.push_back(std::log(u.cells)), le.push_back(std::log(u.hausdorff)), lr.push_back(std::log(u.rms)),
+            lt.push_back(std::log(u.tets));
+    const auto fe = fit(lx, le), fr = fit(lx, lr), ft = fit(lx, lt);
+    std::printf("fit over the uniform rows: Hausdorff ~ cells^%.2f, RMS ~ cells^%.2f, tets ~ cells^%.2f\n", fe.second,
+                fr.second, ft.second);
+    auto compare = [&](const Row& a) {
+        // uniform resolution with the adaptive row's error, by the fit
+        const double x = (std::log(a.hausdorff) - fe.first) / fe.second;
+        const double tets = std::exp(ft.first + ft.second * x);
+        const Row* best = nullptr;
+        for (const Row& u : uni)
+            if (u.hausdorff <= a.hausdorff && (!best || u.tets < best->tets)) best = &u;
+        // the same at equal RMS error
+        const double xr = (std::log(a.rms) - fr.first) / fr.second;
+        const double tets_r = std::exp(ft.first + ft.second * xr);
+        char b[200], row[64] = "none as accurate";
+        if (best) std::snprintf(row, sizeof row, "%5.1f %% of %d cells", 100.0 * a.tets / best->tets, best->cells);
+        std::snprintf(b, sizeof b, "%5.1f %% of %.0f (%.0f cells) | %s | RMS: %5.1f %% (%.0f cells)", 100.0 * a.tets / tets,
+                      tets, std::exp(x), row, 100.0 * a.tets / tets_r, std::exp(xr));
+        return std::string(b);
+    };
+    for (double L : levels)
+        for (double acc : accs)
+            for (bool repair : {false, true}) {
+                LatticeOptions lo;
+                lo.progress = false;
+                lo.adaptive = true;
+                lo.adaptive_levels = static_cast<int>(L);
+                char label[64];
+                std::snprintf(label, sizeof label, "adaptive L%d %.2fh%s", static_cast<int>(L), acc, repair ? " +rep" : "");
+                Row a = measure(label, cells, lo, repair, acc);
+                print(a, compare(a));
+            }
+    return 0;
+}
