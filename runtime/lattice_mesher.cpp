@@ -24,6 +24,7 @@
 #include <cmath>
 #include <memory>
 
+#include "runtime/adaptive_bcc_band.h"
 #include "runtime/bcc_lattice.h"
 #include "runtime/errors.h"
 #include "runtime/progress.h"
@@ -150,6 +151,7 @@ private:
     void generate_adaptive_tets();
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
     MaterialId sample_material(std::size_t at) const;
+    double centre_value(int i, int j, int k, int w) const;
     void cut_level(int w, double level);
     void warp_level(int w, double level);
     void count_warps(const detail::WarpStats& ws);
@@ -432,19 +434,33 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     };
     std::array<Crossing, 32> crossing;
     int ncross = 0;
+    // BCC band: a level that must stay fine (accuracy 0) within a cell of
+    // the tet makes it fine too, so the cells the level crosses have fine
+    // neighbours and become BCC cells (generate_adaptive_tets).
+    const bool dilate = opt_.adaptive_bcc;
+    int dlo[3], dhi[3];
+    for (int a = 0; a < 3; ++a) {
+        const int n = a == 0 ? g_.nx : (a == 1 ? g_.ny : g_.nz);
+        dlo[a] = dilate ? std::max(0, lo[a] - 1) : lo[a];
+        dhi[a] = dilate ? std::min(n - 1, hi[a] + 1) : hi[a];
+    }
+    bool close_fine = false;
     for (int w = 0; w < nvol_; ++w) {
         const VolumeInfo& vi = vols_[w];
-        double mn = INFINITY, mx = -INFINITY;
-        for (int k = lo[2]; k <= hi[2]; ++k)
-            for (int j = lo[1]; j <= hi[1]; ++j)
-                for (int i = lo[0]; i <= hi[0]; ++i) {
+        double mn = INFINITY, mx = -INFINITY, mn1 = INFINITY, mx1 = -INFINITY;
+        for (int k = dlo[2]; k <= dhi[2]; ++k)
+            for (int j = dlo[1]; j <= dhi[1]; ++j)
+                for (int i = dlo[0]; i <= dhi[0]; ++i) {
                     double x = vi.samples[g_.index(i, j, k)];
-                    mn = std::min(mn, x), mx = std::max(mx, x);
+                    mn1 = std::min(mn1, x), mx1 = std::max(mx1, x);
+                    if (i >= lo[0] && i <= hi[0] && j >= lo[1] && j <= hi[1] && k >= lo[2] && k <= hi[2])
+                        mn = std::min(mn, x), mx = std::max(mx, x);
                 }
         const double margin = vi.eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
         bool here = false;
         for (std::size_t l = 0; l < vi.levels.size(); ++l) {
             const double L = vi.levels[l];
+            if (dilate && !(vi.level_accuracy[l] > 0) && L >= mn1 - vi.eps && L <= mx1 + vi.eps) close_fine = true;
             if (L >= mn - vi.eps && L <= mx + vi.eps) {
                 here = true, tol = std::min(tol, vi.level_accuracy[l]);
                 if (ncross == static_cast<int>(crossing.size())) return CellVerdict::Refine;
@@ -460,6 +476,7 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         }
     }
     if (!crossed) {
+        if (close_fine) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
         if (material) return CellVerdict::Keep;
         // air near a level: only its lattice-spacing tets are needed (the
         // stars of the vertices warping may move)
@@ -537,12 +554,63 @@ MaterialId Mesher::sample_material(std::size_t at) const {
     return kNoMaterial;
 }
 
+// The value of volume w at the centre of cell (i, j, k) for the adaptive
+// lattice's BCC cells: as the uniform BCC lattice computes its centres
+// (generate_bcc_tets): the tricubic interpolant at the midpoint (weights
+// (-1, 9, 9, -1) / 16 per axis), limited to the corners' range; trilinear
+// at the lattice's boundary and where the stencil holds a clamped sample.
+double Mesher::centre_value(int i, int j, int k, int w) const {
+    const VolumeInfo& vi = vols_[w];
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    for (int q = 0; q < 8; ++q) {
+        const double x = vi.samples[g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))];
+        sum += x, lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (!(i > 0 && j > 0 && k > 0 && i + 2 < g_.nx && j + 2 < g_.ny && k + 2 < g_.nz)) return sum / 8;
+    static const double W[4] = {-1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16};
+    double c3 = 0;
+    for (int c = 0; c < 4; ++c)
+        for (int b = 0; b < 4; ++b)
+            for (int a = 0; a < 4; ++a) {
+                const std::size_t at = g_.index(i - 1 + a, j - 1 + b, k - 1 + c);
+                if (!vi.clamped.empty() && !(vi.samples[at] == vi.sv->values[at])) return sum / 8;
+                c3 += W[a] * W[b] * W[c] * vi.samples[at];
+            }
+    return std::clamp(c3, lo, hi);
+}
+
 void Mesher::generate_adaptive_tets() {
     GradedLatticeOptions go;
     go.coarsest_level = opt_.adaptive_levels;
     GradedLatticeStats gs;
     std::vector<Tet> tets = graded_lattice_tets(
         g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
+    if (opt_.adaptive_bcc) {
+        // cells a level crosses (by their corners' samples)
+        auto crossed = [&](int i, int j, int k) {
+            for (int w = 0; w < nvol_; ++w) {
+                double mn = INFINITY, mx = -INFINITY;
+                for (int q = 0; q < 8; ++q) {
+                    const double x = vols_[w].samples[g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))];
+                    mn = std::min(mn, x), mx = std::max(mx, x);
+                }
+                for (double L : vols_[w].levels)
+                    if (L >= mn - vols_[w].eps && L <= mx + vols_[w].eps) return true;
+            }
+            return false;
+        };
+        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, crossed, G_);
+        if (static_cast<std::size_t>(G_) + cells.size() >= static_cast<std::size_t>(INT32_MAX) / 2)
+            throw RuntimeError(ErrorKind::Resource, "the adaptive lattice needs more than 2^30 vertices; lower the resolution");
+        npos_.resize(cells.size());
+        nval_.resize(cells.size() * nvol_);
+        tbb::parallel_for(std::size_t(0), cells.size(), [&](std::size_t r) {
+            const auto& c = cells[r];
+            npos_[r] = g_.point(c[0], c[1], c[2]) + Vec3{0.5 * g_.h, 0.5 * g_.h, 0.5 * g_.h};
+            for (int w = 0; w < nvol_; ++w) nval_[r * nvol_ + w] = centre_value(c[0], c[1], c[2], w);
+        });
+        if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(cells.size());
+    }
     // chunks of consecutive tets (the generator's order is deterministic)
     const std::size_t per = 1 << 15;
     chunks_.assign(std::max<std::size_t>(1, (tets.size() + per - 1) / per), TetChunk{});

@@ -47,6 +47,11 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
+    // Adaptive: cells of the fine band whose neighbours are fine too become
+    // BCC cells (runtime/adaptive_bcc_band.h: 12 tets, a centre with
+    // tricubic values), which puts the interfaces as close to the level sets
+    // as the uniform BCC lattice does; else Kuhn tets (6 a cell).
+    bool adaptive_bcc = true;
     // Background lattice of the uniform path (ignored when adaptive). Bcc
     // has 12 tets a cell against 5 (about 2.3x the tets at the same
     // resolution, 1.7x the time), higher quality and, with its centres'
