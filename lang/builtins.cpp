@@ -106,8 +106,9 @@ std::vector<BuiltinSpec> build_table() {
                                            "fracture threshold: the principal stress (Pa) at which it cracks")),
                           bounded(def("shininess", F, "0.0", "specular shininess for rendering"), 0, 1),
                           non_negative(opt("accuracy", F,
-                              "mesher = adaptive: how far every interface of this material may stray from its level "
-                              "set where tets stay coarse (distance units); 0 keeps them at the lattice spacing"))}));
+                              "mesher = adaptive: how far every interface of this material may stray from the level "
+                              "sets where tets stay coarse (distance units; with a layer's or volume's, the stricter); "
+                              "0 keeps them at the lattice spacing"))}));
     }
 
     // --- layers ------------------------------------------------------------
@@ -234,7 +235,7 @@ std::vector<BuiltinSpec> build_table() {
                              {"lattice", "adaptive", "tetgen"}),
                       non_negative(opt("accuracy", F,
                           "mesher = adaptive: how far interfaces may stray from the level sets where tets stay coarse "
-                          "(distance units; default 0.05 of the lattice spacing; a layer's own accuracy wins)"))}));
+                          "(distance units; default 0: at the lattice spacing; a layer's own accuracy wins; with a material's, the stricter)"))}));
     t.push_back(make("precedence", Type::Volume, Category::Volume,
                      "volumes combined in order: each fills only space the earlier ones left empty",
                      {variadic("volume", Type::Volume, 2, "the volumes, highest precedence first")}));

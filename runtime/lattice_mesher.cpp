@@ -259,7 +259,7 @@ void Mesher::setup_volumes() {
                         mt_[sub.material].accuracy >= 0)
                         acc = std::min(acc, mt_[sub.material].accuracy);
                 }
-                if (!std::isfinite(acc)) acc = opt_.adaptive_accuracy >= 0 ? opt_.adaptive_accuracy : 0.05 * g_.h;
+                if (!std::isfinite(acc)) acc = std::max(0.0, opt_.adaptive_accuracy);
                 vi.level_accuracy.push_back(acc);
             }
         }

@@ -63,11 +63,14 @@ struct LatticeOptions {
     bool warp_centres = true;
     // Where a level crosses a coarse tet, the tet may stay coarse if the
     // linear interpolant of its vertices is within this distance (field
-    // units) of every sample inside it, for every volume crossing there;
-    // a layer's own LayerRange::accuracy (>= 0) overrides it for the levels
-    // bounding that layer. < 0: 0.05 h; 0: interfaces always at the
-    // lattice spacing.
-    double adaptive_accuracy = -1;
+    // units) of the samples inside it near the level, for every volume
+    // crossing there; a layer's own LayerRange::accuracy (>= 0), and a
+    // material's Material::accuracy, override it for their levels (the
+    // strictest wins). <= 0 (default): interfaces at the lattice spacing,
+    // in BCC cells -- the uniform lattice's interface error with 40-55 % of
+    // its tets on nested spheres at 96 cells (bench/bench_adaptive.cpp);
+    // coarsened interfaces (Kuhn tets) cost more tets at equal error.
+    double adaptive_accuracy = 0;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;

@@ -1,0 +1,63 @@
+// `accuracy` on a material (mesher = adaptive) end to end: the diagnostic
+// for a bad value, and the binding reaching the mesher (tet counts of the
+// written models, read back with `strata info`).
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <string>
+
+#include "support/test_support.h"
+
+namespace {
+using strata::test::run_strata;
+using strata::test::temp_dir;
+using strata::test::write_file;
+
+double json_number(const std::string& json, const std::string& pattern) {
+    std::smatch m;
+    if (!std::regex_search(json, m, std::regex(pattern))) return -1;
+    return std::stod(m[1]);
+}
+
+TEST(AdaptiveCli, NegativeMaterialAccuracyIsReportedWhereItIsWritten) {
+    auto dir = temp_dir("adaptive-bad");
+    write_file(dir / "bad.vol",
+               "M = material { accuracy = -0.01 }\n"
+               "S = volume { distance_field = sphere { } layers = { interior_layer { material = M thickness = fill } } "
+               "mesher = adaptive }\n");
+    auto r = run_strata("run bad.vol -o bad.vtu --resolution 8 -q", dir);
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(r.err,
+              "bad.vol:1:27: error: value out of range for 'accuracy' of 'material': -0.01 is not >= 0\n"
+              "    M = material { accuracy = -0.01 }\n"
+              "                              ^~~~~\n");
+}
+
+TEST(AdaptiveCli, MaterialAccuracyZeroRefinesOnlyThatMaterialsInterfaces) {
+    auto dir = temp_dir("adaptive-material");
+    // crust over a core; the volume lets interfaces coarsen (0.02 units,
+    // about 0.4 of the lattice spacing at 48 cells)
+    auto script = [](const std::string& core_args) {
+        return "A = material { }\nB = material { " + core_args +
+               " }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.4 } interior_layer { material = B thickness = fill } }\n"
+               "  mesher = adaptive accuracy = 0.02 }\n";
+    };
+    write_file(dir / "coarse.vol", script(""));
+    write_file(dir / "fine_core.vol", script("accuracy = 0"));
+    double tets[2] = {0, 0};
+    int i = 0;
+    for (const char* f : {"coarse", "fine_core"}) {
+        auto r = run_strata(std::string("run ") + f + ".vol -o " + f + ".vtu --resolution 48 -q", dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        auto info = run_strata(std::string("info ") + f + ".vtu --json", dir);
+        ASSERT_EQ(info.exit_code, 0) << info.err;
+        EXPECT_NE(info.out.find("\"conforming\": true"), std::string::npos) << info.out;
+        tets[i++] = json_number(info.out, "\"tets\": ([0-9]+)");
+    }
+    // the core's boundary (r = 0.6) at the lattice spacing: more tets
+    EXPECT_GT(tets[1], 1.2 * tets[0]) << tets[0] << " vs " << tets[1];
+}
+
+}  // namespace

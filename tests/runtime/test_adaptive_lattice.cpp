@@ -1,0 +1,166 @@
+// The adaptive lattice mesher (LatticeOptions::adaptive) against the uniform
+// default (warped BCC) at matched interface error, and the accuracy a
+// material demands: interface errors measured against the analytic spheres.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "runtime/adaptive_bcc_band.h"
+#include "runtime/graded_lattice.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/tet_quality.h"
+#include "runtime/model_check.h"
+#include "tet_test_util.h"
+
+namespace strata::test {
+namespace {
+
+// The radius of the sphere the interface between materials a and b (or air)
+// of the nested-spheres scenes lies on.
+double interface_radius(MaterialId a, MaterialId b) {
+    if (a == kNoMaterial || b == kNoMaterial) return 1.0;
+    return (a == 2 || b == 2) ? 0.5 : 0.8;
+}
+
+// Sampled one-sided Hausdorff distance from the interface between a and b
+// (any pair if a < -1) to its sphere: triangle corners, edge midpoints,
+// centroids.
+double interface_error(const TetModel& m, MaterialId a = -2, MaterialId b = -2) {
+    double worst = 0;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        if (a >= -1 && !((s.a == a && s.b == b) || (s.a == b && s.b == a))) continue;
+        const double r = interface_radius(s.a, s.b);
+        for (const auto& t : s.mesh.triangles) {
+            const Vec3 &p = s.mesh.positions[t[0]], &q = s.mesh.positions[t[1]], &u = s.mesh.positions[t[2]];
+            for (const Vec3& x : {p, q, u, (p + q) * 0.5, (q + u) * 0.5, (u + p) * 0.5, (p + q + u) / 3.0})
+                worst = std::max(worst, std::abs(length(x) - r));
+        }
+    }
+    return worst;
+}
+
+LatticeOptions adaptive(double accuracy) {
+    LatticeOptions o = quiet_lattice();
+    o.adaptive = true;
+    o.adaptive_accuracy = accuracy;
+    return o;
+}
+
+// A graded lattice refined near a sphere, then BCC cells in a pseudo-random
+// half of the cells that can take them: still a conforming tiling of the
+// box (independent face check, exact total volume), 12 tets a BCC cell.
+TEST(AdaptiveBccBand, BccCellsKeepTheGradedLatticeConforming) {
+    const int nx = 19, ny = 17, nz = 21;
+    const double cx = 9.3, cy = 8.1, cz = 10.4, r = 6.2;
+    auto tets = graded_lattice_tets(nx, ny, nz, [&](const LatticeTet& t) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& v : t.v) {
+            const double d = std::hypot(v[0] - cx, v[1] - cy, v[2] - cz) - r;
+            lo = std::min(lo, d), hi = std::max(hi, d);
+        }
+        return lo < 1.5 && hi > -1.5 ? CellVerdict::Refine : CellVerdict::Keep;
+    });
+    const std::size_t before = tets.size();
+    const int32_t first = nx * ny * nz;
+    auto wants = [](int i, int j, int k) { return ((i * 7 + j * 13 + k * 29) % 5) < 3; };
+    const auto cells = detail::make_bcc_band(nx, ny, nz, tets, wants, first);
+    ASSERT_GT(cells.size(), 50u);
+    for (const auto& c : cells) EXPECT_TRUE(wants(c[0], c[1], c[2]));
+    EXPECT_EQ(tets.size(), before + 6 * cells.size());  // 6 Kuhn tets out, 12 BCC tets in
+    TetModel m;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) m.positions.push_back(Vec3{double(i), double(j), double(k)});
+    for (const auto& c : cells) m.positions.push_back(Vec3{c[0] + 0.5, c[1] + 0.5, c[2] + 0.5});
+    m.tets = tets;
+    m.tet_material.assign(tets.size(), 0);
+    EXPECT_EQ(conformity_problems(m), "");
+    double vol = 0;
+    for (int32_t t = 0; t < m.num_tets(); ++t) vol += m.tet_volume(t);
+    EXPECT_NEAR(vol, double(nx - 1) * (ny - 1) * (nz - 1), 1e-6);
+    // every tet touching a centre is a BCC tet (edges h and sqrt(3)/2 h: dihedral 60 / 90 degrees)
+    std::size_t bcc = 0;
+    for (const Tet& t : tets) {
+        bool centre = false;
+        for (int32_t v : t) centre = centre || v >= first;
+        if (!centre) continue;
+        ++bcc;
+        double ang[6];
+        tet_dihedral_angles(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]], ang);
+        for (double a : ang) EXPECT_GE(a * 180 / M_PI, 44.9);
+    }
+    EXPECT_EQ(bcc, 12 * cells.size());
+}
+
+// The issue's goal ("adaptive meshes <= 40 % of the uniform tet count at
+// equal interface error") on a coarse grid: the adaptive lattice against the
+// coarsest uniform (default: warped BCC) lattice at least as accurate.
+// The ratio falls as the lattice is refined (40-55 % at 96 cells,
+// bench/bench_adaptive.cpp; above 100 % at 48 cells, where the shells are a
+// few cells thick and the grading has no room).
+TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) {
+    const MaterialTable mt = table({"crust", "mantle", "core"});
+    const SampledScene fine = nested_layers(64);
+    const TetModel a = mesh_lattice(fine, mt, adaptive(0));
+    EXPECT_EQ(conformity_problems(a), "");
+    EXPECT_TRUE(check_model(a).conforming());
+    EXPECT_LT(nested_volume_error(a), 0.005);
+    const QualityStats q = measure_quality(a);
+    EXPECT_GE(q.min_dihedral_deg, 12.0);
+    EXPECT_LE(q.max_dihedral_deg, 162.0);
+    const double err = interface_error(a);
+    std::size_t uniform = 0;
+    int cells = 0;
+    for (int n = 48; n <= 64 && uniform == 0; n += 4) {
+        const TetModel u = mesh_lattice(nested_layers(n), mt, quiet_lattice());
+        if (interface_error(u) <= err) uniform = u.tets.size(), cells = n;
+    }
+    ASSERT_GT(uniform, 0u) << "no uniform lattice up to 64 cells reaches the adaptive error " << err;
+    EXPECT_LT(static_cast<double>(a.tets.size()), 0.9 * uniform)
+        << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells << " cells: " << uniform;
+}
+
+TEST(AdaptiveLattice, AMaterialWithAccuracyZeroKeepsItsInterfacesAtTheLatticeSpacing) {
+    const SampledScene s = nested_layers(40);
+    const double h = s.grid.h;
+    MaterialTable mt = table({"crust", "mantle", "core"});
+    const TetModel all_fine = mesh_lattice(s, mt, adaptive(0));
+    const TetModel coarse = mesh_lattice(s, mt, adaptive(0.2 * h));
+    mt[2].accuracy = 0;  // the core
+    const TetModel fine_core = mesh_lattice(s, mt, adaptive(0.2 * h));
+    EXPECT_EQ(conformity_problems(fine_core), "");
+    EXPECT_TRUE(check_model(fine_core).conforming());
+    // the core's boundary is as accurate as with every interface fine ...
+    const double core = interface_error(fine_core, 1, 2);
+    EXPECT_LE(core, interface_error(all_fine, 1, 2) * 1.05 + 1e-12);
+    EXPECT_LT(core, 0.1 * h);
+    EXPECT_LT(core, 0.7 * interface_error(coarse, 1, 2));
+    // ... while the others stay coarse (the core's fine band and its grading
+    // reach some of their tets)
+    EXPECT_GT(interface_error(fine_core, 0, 1), 1.5 * interface_error(all_fine, 0, 1));
+    EXPECT_GT(interface_error(fine_core, 0, kNoMaterial), 1.5 * interface_error(all_fine, 0, kNoMaterial));
+    EXPECT_LT(fine_core.tets.size(), all_fine.tets.size());
+    EXPECT_GT(fine_core.tets.size(), coarse.tets.size());
+}
+
+TEST(AdaptiveLattice, MaterialAccuracyHoldsAnInterfaceBetweenTwoVolumes) {
+    // three volumes in precedence: the core/mantle interface is a level of
+    // the core's volume only; the mantle (a lower volume) asks for it fine
+    const SampledScene s = nested_precedence(40);
+    const double h = s.grid.h;
+    MaterialTable mt = table({"crust", "mantle", "core"});
+    const TetModel coarse = mesh_lattice(s, mt, adaptive(0.2 * h));
+    mt[1].accuracy = 0;
+    const TetModel fine = mesh_lattice(s, mt, adaptive(0.2 * h));
+    EXPECT_EQ(conformity_problems(fine), "");
+    EXPECT_LT(interface_error(fine, 1, 2), 0.1 * h);
+    EXPECT_LT(interface_error(fine, 1, 2), 0.7 * interface_error(coarse, 1, 2));
+    EXPECT_LT(interface_error(fine, 0, 1), 0.1 * h);
+    // the crust's outer surface is not the mantle's
+    EXPECT_NEAR(interface_error(fine, 0, kNoMaterial), interface_error(coarse, 0, kNoMaterial),
+                0.1 * interface_error(coarse, 0, kNoMaterial));
+}
+
+}  // namespace
+}  // namespace strata::test
