@@ -11,7 +11,10 @@
 // the two triangles in which its own Kuhn tets (hence, the mesh being
 // conforming, the neighbour's tets) split that face. The result is
 // conforming: faces between BCC cells are the BCC lattice's, every other
-// face of a BCC cell is triangulated as before.
+// face of a BCC cell is triangulated as before. The mesher asks for the
+// cells a level crosses and their face neighbours (a level between two
+// centres crosses their edge), so near the interfaces the tets, hence the
+// interfaces, are exactly the uniform BCC lattice's.
 #pragma once
 #include <array>
 #include <cstdint>

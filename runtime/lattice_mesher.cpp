@@ -434,15 +434,16 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     };
     std::array<Crossing, 32> crossing;
     int ncross = 0;
-    // BCC band: a level that must stay fine (accuracy 0) within a cell of
-    // the tet makes it fine too, so the cells the level crosses have fine
-    // neighbours and become BCC cells (generate_adaptive_tets).
+    // BCC band: a level that must stay fine (accuracy 0) within two cells
+    // of the tet makes it fine too, so the cells the level crosses and their
+    // face neighbours have fine neighbours and become BCC cells
+    // (generate_adaptive_tets).
     const bool dilate = opt_.adaptive_bcc;
     int dlo[3], dhi[3];
     for (int a = 0; a < 3; ++a) {
         const int n = a == 0 ? g_.nx : (a == 1 ? g_.ny : g_.nz);
-        dlo[a] = dilate ? std::max(0, lo[a] - 1) : lo[a];
-        dhi[a] = dilate ? std::min(n - 1, hi[a] + 1) : hi[a];
+        dlo[a] = dilate ? std::max(0, lo[a] - 2) : lo[a];
+        dhi[a] = dilate ? std::min(n - 1, hi[a] + 2) : hi[a];
     }
     bool close_fine = false;
     for (int w = 0; w < nvol_; ++w) {
@@ -599,7 +600,21 @@ void Mesher::generate_adaptive_tets() {
             }
             return false;
         };
-        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, crossed, G_);
+        // ... and their face neighbours: a level between two cell centres
+        // crosses their BCC edge (as in the uniform lattice) instead of the
+        // pyramid tets of a cell next to Kuhn ones
+        auto wanted = [&](int i, int j, int k) {
+            if (crossed(i, j, k)) return true;
+            const int n[3] = {g_.nx - 1, g_.ny - 1, g_.nz - 1};
+            for (int a = 0; a < 3; ++a)
+                for (int d : {-1, 1}) {
+                    int c[3] = {i, j, k};
+                    c[a] += d;
+                    if (c[a] >= 0 && c[a] < n[a] && crossed(c[0], c[1], c[2])) return true;
+                }
+            return false;
+        };
+        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, wanted, G_);
         if (static_cast<std::size_t>(G_) + cells.size() >= static_cast<std::size_t>(INT32_MAX) / 2)
             throw RuntimeError(ErrorKind::Resource, "the adaptive lattice needs more than 2^30 vertices; lower the resolution");
         npos_.resize(cells.size());

@@ -47,10 +47,11 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
-    // Adaptive: cells of the fine band whose neighbours are fine too become
-    // BCC cells (runtime/adaptive_bcc_band.h: 12 tets, a centre with
-    // tricubic values), which puts the interfaces as close to the level sets
-    // as the uniform BCC lattice does; else Kuhn tets (6 a cell).
+    // Adaptive: the cells a fine level crosses and their face neighbours
+    // become BCC cells (runtime/adaptive_bcc_band.h: 12 tets, a centre with
+    // tricubic values), so the interfaces there are the uniform BCC
+    // lattice's; false: Kuhn tets (6 a cell, long diagonals: about 1.3-4x
+    // the interface error).
     bool adaptive_bcc = true;
     // Background lattice of the uniform path (ignored when adaptive). Bcc
     // has 12 tets a cell against 5 (about 2.3x the tets at the same
@@ -67,8 +68,8 @@ struct LatticeOptions {
     // crossing there; a layer's own LayerRange::accuracy (>= 0), and a
     // material's Material::accuracy, override it for their levels (the
     // strictest wins). <= 0 (default): interfaces at the lattice spacing,
-    // in BCC cells -- the uniform lattice's interface error with 40-55 % of
-    // its tets on nested spheres at 96 cells (bench/bench_adaptive.cpp);
+    // in BCC cells -- the uniform BCC lattice's very interfaces, with 56 %
+    // of its tets on nested spheres at 96 cells (bench/bench_adaptive.cpp);
     // coarsened interfaces (Kuhn tets) cost more tets at equal error.
     double adaptive_accuracy = 0;
     // Don't cut at a volume's levels where a higher-priority volume already

@@ -96,9 +96,9 @@ TEST(AdaptiveBccBand, BccCellsKeepTheGradedLatticeConforming) {
 // The issue's goal ("adaptive meshes <= 40 % of the uniform tet count at
 // equal interface error") on a coarse grid: the adaptive lattice against the
 // coarsest uniform (default: warped BCC) lattice at least as accurate.
-// The ratio falls as the lattice is refined (40-55 % at 96 cells,
-// bench/bench_adaptive.cpp; above 100 % at 48 cells, where the shells are a
-// few cells thick and the grading has no room).
+// The BCC band makes the interfaces those of the uniform lattice at the same
+// spacing, so the match is at 64 cells; the ratio falls as the lattice is
+// refined (70 % at 64 cells, 56 % at 96, bench/bench_adaptive.cpp).
 TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) {
     const MaterialTable mt = table({"crust", "mantle", "core"});
     const SampledScene fine = nested_layers(64);
@@ -112,12 +112,12 @@ TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) 
     const double err = interface_error(a);
     std::size_t uniform = 0;
     int cells = 0;
-    for (int n = 48; n <= 64 && uniform == 0; n += 4) {
+    for (int n = 56; n <= 64 && uniform == 0; n += 4) {
         const TetModel u = mesh_lattice(nested_layers(n), mt, quiet_lattice());
         if (interface_error(u) <= err) uniform = u.tets.size(), cells = n;
     }
     ASSERT_GT(uniform, 0u) << "no uniform lattice up to 64 cells reaches the adaptive error " << err;
-    EXPECT_LT(static_cast<double>(a.tets.size()), 0.9 * uniform)
+    EXPECT_LT(static_cast<double>(a.tets.size()), 0.8 * uniform)
         << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells << " cells: " << uniform;
 }
 
