@@ -151,6 +151,7 @@ private:
     void generate_adaptive_tets();
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
     MaterialId sample_material(std::size_t at) const;
+    bool close_to_fine_level(const int* lo, const int* hi) const;
     double centre_value(int i, int j, int k, int w) const;
     void cut_level(int w, double level);
     void warp_level(int w, double level);
@@ -434,34 +435,19 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     };
     std::array<Crossing, 32> crossing;
     int ncross = 0;
-    // BCC band: a level that must stay fine (accuracy 0) within two cells
-    // of the tet makes it fine too, so the cells the level crosses and their
-    // face neighbours have fine neighbours and become BCC cells
-    // (generate_adaptive_tets).
-    const bool dilate = opt_.adaptive_bcc;
-    int dlo[3], dhi[3];
-    for (int a = 0; a < 3; ++a) {
-        const int n = a == 0 ? g_.nx : (a == 1 ? g_.ny : g_.nz);
-        dlo[a] = dilate ? std::max(0, lo[a] - 2) : lo[a];
-        dhi[a] = dilate ? std::min(n - 1, hi[a] + 2) : hi[a];
-    }
-    bool close_fine = false;
     for (int w = 0; w < nvol_; ++w) {
         const VolumeInfo& vi = vols_[w];
-        double mn = INFINITY, mx = -INFINITY, mn1 = INFINITY, mx1 = -INFINITY;
-        for (int k = dlo[2]; k <= dhi[2]; ++k)
-            for (int j = dlo[1]; j <= dhi[1]; ++j)
-                for (int i = dlo[0]; i <= dhi[0]; ++i) {
+        double mn = INFINITY, mx = -INFINITY;
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
                     double x = vi.samples[g_.index(i, j, k)];
-                    mn1 = std::min(mn1, x), mx1 = std::max(mx1, x);
-                    if (i >= lo[0] && i <= hi[0] && j >= lo[1] && j <= hi[1] && k >= lo[2] && k <= hi[2])
-                        mn = std::min(mn, x), mx = std::max(mx, x);
+                    mn = std::min(mn, x), mx = std::max(mx, x);
                 }
         const double margin = vi.eps + (opt_.warp > 0 ? 0.5 * (mx - mn) : 0.0);
         bool here = false;
         for (std::size_t l = 0; l < vi.levels.size(); ++l) {
             const double L = vi.levels[l];
-            if (dilate && !(vi.level_accuracy[l] > 0) && L >= mn1 - vi.eps && L <= mx1 + vi.eps) close_fine = true;
             if (L >= mn - vi.eps && L <= mx + vi.eps) {
                 here = true, tol = std::min(tol, vi.level_accuracy[l]);
                 if (ncross == static_cast<int>(crossing.size())) return CellVerdict::Refine;
@@ -477,11 +463,13 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         }
     }
     if (!crossed) {
-        if (close_fine) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
+        // a finest tet is kept whatever the reason
+        if (t.finest() && (material || near)) return CellVerdict::Keep;
+        if (close_to_fine_level(lo, hi)) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
         if (material) return CellVerdict::Keep;
         // air near a level: only its lattice-spacing tets are needed (the
         // stars of the vertices warping may move)
-        if (near) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
+        if (near) return CellVerdict::Refine;
         return CellVerdict::Drop;
     }
     if (t.finest() || !(tol > 0)) return CellVerdict::Refine;
@@ -543,6 +531,33 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         return true;
     });
     return accurate ? CellVerdict::Keep : CellVerdict::Refine;
+}
+
+// BCC band: a level that must stay fine (accuracy 0) within two cells of a
+// tet's bounding box [lo, hi] makes the tet fine too, so the cells the
+// level crosses and their face neighbours have fine neighbours and become
+// BCC cells (generate_adaptive_tets).
+bool Mesher::close_to_fine_level(const int* lo, const int* hi) const {
+    if (!opt_.adaptive_bcc) return false;
+    int dlo[3], dhi[3];
+    const int n[3] = {g_.nx, g_.ny, g_.nz};
+    for (int a = 0; a < 3; ++a) dlo[a] = std::max(0, lo[a] - 2), dhi[a] = std::min(n[a] - 1, hi[a] + 2);
+    for (int w = 0; w < nvol_; ++w) {
+        const VolumeInfo& vi = vols_[w];
+        bool any = false;
+        for (std::size_t l = 0; l < vi.levels.size(); ++l) any = any || !(vi.level_accuracy[l] > 0);
+        if (!any) continue;
+        double mn = INFINITY, mx = -INFINITY;
+        for (int k = dlo[2]; k <= dhi[2]; ++k)
+            for (int j = dlo[1]; j <= dhi[1]; ++j)
+                for (int i = dlo[0]; i <= dhi[0]; ++i) {
+                    const double x = vi.samples[g_.index(i, j, k)];
+                    mn = std::min(mn, x), mx = std::max(mx, x);
+                }
+        for (std::size_t l = 0; l < vi.levels.size(); ++l)
+            if (!(vi.level_accuracy[l] > 0) && vi.levels[l] >= mn - vi.eps && vi.levels[l] <= mx + vi.eps) return true;
+    }
+    return false;
 }
 
 // The material the mesher gives lattice point `at` (kNoMaterial for air or
