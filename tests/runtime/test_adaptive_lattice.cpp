@@ -94,15 +94,15 @@ TEST(AdaptiveBccBand, BccCellsKeepTheGradedLatticeConforming) {
 }
 
 // The issue's goal ("adaptive meshes <= 40 % of the uniform tet count at
-// equal interface error") on a coarse grid: the adaptive lattice against the
-// coarsest uniform (default: warped BCC) lattice at least as accurate.
-// The BCC band makes the interfaces those of the uniform lattice at the same
-// spacing, so the match is at 64 cells; the ratio falls as the lattice is
-// refined (70 % at 64 cells, 56 % at 96, bench/bench_adaptive.cpp).
+// equal interface error") on coarse grids: the adaptive lattice against the
+// coarsest uniform (default: warped BCC) lattice at least as accurate. The
+// BCC band makes the interfaces those of the uniform lattice at the same
+// spacing, so the match is at the same resolution, and the ratio falls as
+// the lattice is refined (78 % at 48 cells, 56 % at 96, 37 % at 160:
+// bench/bench_adaptive.cpp).
 TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) {
     const MaterialTable mt = table({"crust", "mantle", "core"});
-    const SampledScene fine = nested_layers(64);
-    const TetModel a = mesh_lattice(fine, mt, adaptive(0));
+    const TetModel a = mesh_lattice(nested_layers(48), mt, adaptive(0));
     EXPECT_EQ(conformity_problems(a), "");
     EXPECT_TRUE(check_model(a).conforming());
     EXPECT_LT(nested_volume_error(a), 0.005);
@@ -112,13 +112,19 @@ TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) 
     const double err = interface_error(a);
     std::size_t uniform = 0;
     int cells = 0;
-    for (int n = 56; n <= 64 && uniform == 0; n += 4) {
+    for (int n = 40; n <= 48 && uniform == 0; n += 4) {
         const TetModel u = mesh_lattice(nested_layers(n), mt, quiet_lattice());
-        if (interface_error(u) <= err) uniform = u.tets.size(), cells = n;
+        if (interface_error(u) <= err * (1 + 1e-9)) uniform = u.tets.size(), cells = n;
     }
-    ASSERT_GT(uniform, 0u) << "no uniform lattice up to 64 cells reaches the adaptive error " << err;
-    EXPECT_LT(static_cast<double>(a.tets.size()), 0.8 * uniform)
-        << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells << " cells: " << uniform;
+    ASSERT_GT(uniform, 0u) << "no uniform lattice up to 48 cells reaches the adaptive error " << err;
+    const double ratio48 = static_cast<double>(a.tets.size()) / uniform;
+    EXPECT_LT(ratio48, 0.85) << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells
+                             << " cells: " << uniform;
+    // the same at 32 cells: equal errors at equal spacing, a larger ratio
+    const TetModel a32 = mesh_lattice(nested_layers(32), mt, adaptive(0));
+    const TetModel u32 = mesh_lattice(nested_layers(32), mt, quiet_lattice());
+    EXPECT_LE(interface_error(a32), interface_error(u32) * (1 + 1e-9));
+    EXPECT_LT(ratio48, static_cast<double>(a32.tets.size()) / u32.tets.size());
 }
 
 TEST(AdaptiveLattice, AMaterialWithAccuracyZeroKeepsItsInterfacesAtTheLatticeSpacing) {
