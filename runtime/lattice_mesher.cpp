@@ -179,6 +179,9 @@ private:
     Grid g_;
     int32_t G_ = 0;
     int32_t warpable_ = 0;  // ids below are warpable: lattice points (and Bcc cell centres)
+    // ids below may slide within their level sets (warp_procedural): those
+    // made by the level cuts; procedural boundary vertices stay put
+    int32_t slidable_below_ = INT32_MAX;
     int nvol_ = 0;
     bool material_accuracy_ = false;  // some material has an accuracy (adaptive)
     std::vector<VolumeInfo> vols_;
@@ -736,6 +739,7 @@ void Mesher::warp_level(int w, double level) {
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
+    if (opt_.slide) acc.slidable = [](int32_t) { return true; };
     detail::WarpStats ws = detail::warp_to_cut(chunks_, cls_, opt_.warp, acc);
     count_warps(ws);
 }
@@ -771,6 +775,7 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, -1, NAN); };
+    if (opt_.slide) acc.slidable = [&](int32_t v) { return v < slidable_below_; };
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 
@@ -784,7 +789,9 @@ void Mesher::count_warps(const detail::WarpStats& ws) {
 }
 
 // Moving vertex a to a + t (b - a) keeps it on the same side of every range
-// bound of every volume (but level `level` of volume w, the one it warps to).
+// bound of every volume (but level `level` of volume w, the one it warps to),
+// and on every bound it is on (b is on it too: the edge lies in that level
+// set, exactly so in the interpolated values).
 bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) const {
         for (int u = 0; u < nvol_; ++u) {
             const double xa = value(a, u), x = xa + (value(b, u) - xa) * t;
@@ -796,7 +803,8 @@ bool Mesher::keeps_levels(int32_t a, int32_t b, double t, int w, double level) c
             for (double l : vols_[u].bounds) {
                 if (u == w && l == level) continue;
                 const int s0 = side(xa, l);
-                if (s0 == 0 || s0 != side(x, l)) return false;
+                // on that bound: only along an edge lying in it (a slide)
+                if (s0 == 0 ? side(value(b, u), l) != 0 : s0 != side(x, l)) return false;
             }
         }
         return true;
@@ -1011,10 +1019,12 @@ TetModel Mesher::run(LatticeStats* stats) {
     for (int w = 0; w < nvol_; ++w)
         for (double L : vols_[w].levels) cut_level(w, L);
     assign_tags();
+    slidable_below_ = num_vertices();
     for (int tag = 0; tag < static_cast<int>(range_by_tag_.size()); ++tag)
         if (range_by_tag_[tag]->substance.is_procedural()) procedural_group(tag);
     std::vector<int8_t>().swap(cls_);
     TetModel model = assemble();
+    model.lattice_spacing = g_.h;
     progress_.reset();
     st_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats) *stats = st_;

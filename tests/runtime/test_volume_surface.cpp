@@ -9,6 +9,10 @@
 
 #include "runtime/errors.h"
 #include "runtime/implicit_fields.h"
+#include "runtime/lattice_mesher.h"
+#include "runtime/model_check.h"
+#include "runtime/sampled_scene.h"
+#include "runtime/tet_quality.h"
 #include "runtime/scene.h"
 #include "runtime/volume_surface_field.h"
 
@@ -93,6 +97,36 @@ TEST(VolumeSurface, RedistancedUnionOfBallsWithinOneCell) {
     EXPECT_GE(b.hi.x, 0.75 - 1e-12);
 }
 
+TEST(VolumeSurface, DistanceOutsideAUnionOfBallsHasNoBias) {
+    // Outside the union its distance is the smaller ball distance. The band
+    // starts from the inner fields' own values (distances here), not from
+    // the axis crossings alone, which overestimate the distance to a curved
+    // surface: a wrapping layer of 0.1 came out 4 % thin that way.
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
+    Grid g;
+    g.h = 0.05;
+    g.nx = 41;
+    g.ny = g.nz = 31;
+    g.origin = {-1.0, -0.75, -0.75};
+    std::vector<float> v;
+    f->sample(g, 1e30, v);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                Vec3 p = g.point(i, j, k);
+                double exact = std::min(length(p - balls.c1), length(p - balls.c2)) - balls.r;
+                if (exact < 0 || exact > 0.3) continue;
+                double e = v[g.index(i, j, k)] - exact;
+                sum += e, worst = std::max(worst, std::fabs(e)), ++n;
+            }
+    ASSERT_GT(n, 1000);
+    EXPECT_LT(std::fabs(sum / n), 0.03 * g.h);
+    EXPECT_LT(worst, 0.25 * g.h);
+}
+
 TEST(VolumeSurface, ExteriorLayersOfTheInnerVolumeAreMaterial) {
     // A ball with a 0.1 exterior layer: the outer surface is the r + 0.1 sphere.
     Scene s;
@@ -169,6 +203,67 @@ TEST(VolumeSurface, WrappingLayerAroundProtrudingInnerVolume) {
     // Monte Carlo error plus the lattice's interpolation error (a fraction of a cell over the area).
     EXPECT_NEAR(got, expect, 4 * sigma + 0.02 * expect);
     EXPECT_NEAR(hits[0] * vol / n, ball(0.45), 4 * std::sqrt(ball(0.45) / n * vol));
+}
+
+// Figure 2c meshed: the balls, then a wrapper of 0.1 on their union's
+// surface. The wrapper's level 0 and the balls' surfaces come from different
+// samples; as two cuts they left slivers of air between them (thousands of
+// faces of "boundary" inside the model on almond_candy_2) and needle tets.
+TetModel mesh_wrapped_balls(const TwoBalls& balls, bool wraps_inner) {
+    Scene scene = two_ball_scene(balls);
+    LayeredVolume wrap;
+    wrap.name = "wrap";
+    wrap.field = make_volume_surface_field(scene);
+    wrap.exterior = {layer(2, 0.1)};
+    wrap.wraps_inner = wraps_inner;
+    scene.precedence.push_back(wrap);
+    scene.materials.add(Material{"a"});
+    scene.materials.add(Material{"b"});
+    scene.materials.add(Material{"wrap"});
+    SamplingOptions so;
+    so.resolution = 36;
+    LatticeOptions lo;
+    lo.progress = false;
+    return mesh_lattice(sample_scene(scene, so), scene.materials, lo);
+}
+
+TEST(VolumeSurface, WrapperMeetsTheInnerVolumesWithoutAGap) {
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    const TetModel m = mesh_wrapped_balls(balls, true);
+    EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
+    // Outside the union its signed distance is the smaller of the balls':
+    // every face of the visible boundary lies on the wrapper's outside,
+    // 0.1 from the balls (none inside: no air between balls and wrapper).
+    const double h = 1.8 / 36;
+    double worst = 0;
+    int inner_faces = 0;
+    for (const BoundaryTriangle& b : m.boundary) {
+        Vec3 c = (m.positions[b.v[0]] + m.positions[b.v[1]] + m.positions[b.v[2]]) * (1.0 / 3);
+        double d = std::min(length(c - balls.c1), length(c - balls.c2)) - balls.r;
+        worst = std::max(worst, std::fabs(d - 0.1));
+        if (d < 0.05) ++inner_faces;
+    }
+    EXPECT_EQ(inner_faces, 0);
+    EXPECT_LT(worst, 0.25 * h);
+    // Volumes: each ball keeps its own (a has precedence), the wrapper is the
+    // grown union minus the union.
+    double vol[3] = {0, 0, 0};
+    for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
+    double d = length(balls.c1 - balls.c2);
+    auto ball = [](double r) { return 4.0 / 3.0 * kPi * r * r * r; };
+    auto lens = [&](double r) { return kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0; };
+    auto union_volume = [&](double r) { return 2 * ball(r) - lens(r); };
+    EXPECT_NEAR(vol[0] / ball(0.45), 1.0, 0.01);
+    EXPECT_NEAR(vol[2] / (union_volume(0.55) - union_volume(0.45)), 1.0, 0.015);
+    // Without the rule (two cuts a hair apart) the same scene has air inside.
+    const TetModel apart = mesh_wrapped_balls(balls, false);
+    int apart_inner = 0;
+    for (const BoundaryTriangle& b : apart.boundary) {
+        Vec3 c = (apart.positions[b.v[0]] + apart.positions[b.v[1]] + apart.positions[b.v[2]]) * (1.0 / 3);
+        if (std::min(length(c - balls.c1), length(c - balls.c2)) - balls.r < 0.05) ++apart_inner;
+    }
+    EXPECT_GT(apart_inner, 0);
+    EXPECT_GT(measure_quality(m).min_dihedral_deg, measure_quality(apart).min_dihedral_deg);
 }
 
 TEST(VolumeSurface, RejectsEmptyOrUnboundedInner) {
