@@ -13,8 +13,8 @@
 // log(error) are fitted against log(cells) over them, and each adaptive
 // row is compared with the uniform count the fit gives at the adaptive
 // row's error ("fit"), and with the smallest uniform row in the run at least
-// as accurate ("row"). Rows "+rep" are followed by the --repair pass
-// (improve_mesh repair mode, 12 .. 162 degrees).
+// as accurate ("row"). Rows "+rep" are followed by the repair pass that
+// `strata run` makes by default (improve_mesh repair mode, 12 .. 162 degrees).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
