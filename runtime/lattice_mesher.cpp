@@ -24,6 +24,7 @@
 #include <cmath>
 #include <memory>
 
+#include "runtime/adaptive_bcc_band.h"
 #include "runtime/bcc_lattice.h"
 #include "runtime/errors.h"
 #include "runtime/progress.h"
@@ -149,6 +150,9 @@ private:
     bool cell_is_air(const int32_t* corner) const;
     void generate_adaptive_tets();
     CellVerdict adaptive_verdict(const LatticeTet& t) const;
+    MaterialId sample_material(std::size_t at) const;
+    bool close_to_fine_level(const int* lo, const int* hi) const;
+    double centre_value(int i, int j, int k, int w) const;
     void cut_level(int w, double level);
     void warp_level(int w, double level);
     void count_warps(const detail::WarpStats& ws);
@@ -180,6 +184,7 @@ private:
     // made by the level cuts; procedural boundary vertices stay put
     int32_t slidable_below_ = INT32_MAX;
     int nvol_ = 0;
+    bool material_accuracy_ = false;  // some material has an accuracy (adaptive)
     std::vector<VolumeInfo> vols_;
     std::vector<const LayerRange*> range_by_tag_;
     std::vector<Vec3> npos_;
@@ -192,6 +197,8 @@ private:
 
 void Mesher::setup_volumes() {
     nvol_ = static_cast<int>(sc_.volumes.size());
+    for (const Material& m : mt_.all())
+        if (m.accuracy >= 0) material_accuracy_ = true;
     vols_.resize(nvol_);
     int offset = 0;
     for (int w = 0; w < nvol_; ++w) {
@@ -249,9 +256,15 @@ void Mesher::setup_volumes() {
                 vi.levels.push_back(L);
                 // the stricter of the two layers it bounds
                 double acc = INFINITY;
-                for (int r : {below, above})
-                    if (r >= 0 && rs[r].accuracy >= 0) acc = std::min(acc, rs[r].accuracy);
-                if (!std::isfinite(acc)) acc = opt_.adaptive_accuracy >= 0 ? opt_.adaptive_accuracy : 0.05 * g_.h;
+                for (int r : {below, above}) {
+                    if (r < 0) continue;
+                    if (rs[r].accuracy >= 0) acc = std::min(acc, rs[r].accuracy);
+                    const Substance& sub = rs[r].substance;
+                    if (!sub.is_procedural() && sub.material >= 0 && sub.material < mt_.size() &&
+                        mt_[sub.material].accuracy >= 0)
+                        acc = std::min(acc, mt_[sub.material].accuracy);
+                }
+                if (!std::isfinite(acc)) acc = std::max(0.0, opt_.adaptive_accuracy);
                 vi.level_accuracy.push_back(acc);
             }
         }
@@ -397,10 +410,21 @@ void Mesher::generate_bcc_tets() {
 
 // The adaptive lattice's predicate: Refine where a level crosses the tet's
 // bounding box (samples inside it on both sides) unless the tet's linear
-// interpolant is accurate there, or where a procedural substance needs the
-// lattice spacing; Keep where some volume gives a material or a level is
-// near (warping needs the stars of near-level vertices complete); else the
-// tet is air.
+// interpolant puts the level where the samples do, or where a procedural
+// substance needs the lattice spacing; Keep where some volume gives a
+// material or a level is near (warping needs the stars of near-level
+// vertices complete); else the tet is air.
+//
+// "Puts the level where the samples do": the interface the tet makes is the
+// level set of its interpolant I, and at a point q of it the true field is
+// f(q) = L + (f - I)(q), so for a distance-like field the interface strays
+// by about |f - I| there (paper §4.4: "collapse grid cells that are
+// accurately represented by interpolation"). The test reads f - I at the
+// lattice points inside the tet that lie within a lattice spacing (plus the
+// tolerance) of the level by I or by f -- errors far from the level move no
+// interface -- against that level's tolerance: its layers' accuracy, its
+// materials' accuracy (and that of every material meeting in the tet, when
+// some material sets one), else LatticeOptions::adaptive_accuracy.
 CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     int lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
@@ -409,7 +433,11 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     }
     bool material = false, near = false, crossed = false;
     double tol = INFINITY;
-    std::array<int, 32> crossing_volumes;
+    struct Crossing {
+        int w;
+        double level, tol;
+    };
+    std::array<Crossing, 32> crossing;
     int ncross = 0;
     for (int w = 0; w < nvol_; ++w) {
         const VolumeInfo& vi = vols_[w];
@@ -424,27 +452,32 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
         bool here = false;
         for (std::size_t l = 0; l < vi.levels.size(); ++l) {
             const double L = vi.levels[l];
-            if (L >= mn - vi.eps && L <= mx + vi.eps) here = true, tol = std::min(tol, vi.level_accuracy[l]);
+            if (L >= mn - vi.eps && L <= mx + vi.eps) {
+                here = true, tol = std::min(tol, vi.level_accuracy[l]);
+                if (ncross == static_cast<int>(crossing.size())) return CellVerdict::Refine;
+                crossing[ncross++] = {w, L, vi.level_accuracy[l]};
+            }
             if (L >= mn - margin && L <= mx + margin) near = true;
         }
         if (here) {
             crossed = true;
-            if (ncross == static_cast<int>(crossing_volumes.size())) return CellVerdict::Refine;
-            crossing_volumes[ncross++] = w;
         } else if (substance_key(w, range_of(w, mn)) >= 0) {
             material = true;
             if (vi.sv->ranges[range_of(w, mn)].substance.is_procedural()) return CellVerdict::Refine;
         }
     }
     if (!crossed) {
+        // a finest tet is kept whatever the reason
+        if (t.finest() && (material || near)) return CellVerdict::Keep;
+        if (close_to_fine_level(lo, hi)) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
         if (material) return CellVerdict::Keep;
         // air near a level: only its lattice-spacing tets are needed (the
         // stars of the vertices warping may move)
-        if (near) return t.finest() ? CellVerdict::Keep : CellVerdict::Refine;
+        if (near) return CellVerdict::Refine;
         return CellVerdict::Drop;
     }
     if (t.finest() || !(tol > 0)) return CellVerdict::Refine;
-    // accurate enough to stay coarse? every lattice point inside the tet
+    // the lattice points inside the tet (barycentric coordinates >= 0)
     const Vec3 P[4] = {Vec3{double(t.v[0][0]), double(t.v[0][1]), double(t.v[0][2])},
                        Vec3{double(t.v[1][0]), double(t.v[1][1]), double(t.v[1][2])},
                        Vec3{double(t.v[2][0]), double(t.v[2][1]), double(t.v[2][2])},
@@ -452,25 +485,118 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     const double vol = signed_volume(P[0], P[1], P[2], P[3]);
     std::size_t corner[4];
     for (int i = 0; i < 4; ++i) corner[i] = g_.index(t.v[i][0], t.v[i][1], t.v[i][2]);
-    for (int k = lo[2]; k <= hi[2]; ++k)
-        for (int j = lo[1]; j <= hi[1]; ++j)
-            for (int i = lo[0]; i <= hi[0]; ++i) {
-                const Vec3 p{double(i), double(j), double(k)};
-                double b[4];
-                b[0] = signed_volume(p, P[1], P[2], P[3]) / vol;
-                b[1] = signed_volume(P[0], p, P[2], P[3]) / vol;
-                b[2] = signed_volume(P[0], P[1], p, P[3]) / vol;
-                b[3] = 1 - b[0] - b[1] - b[2];
-                if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9 || b[3] < -1e-9) continue;
-                const std::size_t at = g_.index(i, j, k);
-                for (int c = 0; c < ncross; ++c) {
-                    const int w = crossing_volumes[c];
-                    const float* f = vols_[w].samples;
-                    double interp = b[0] * f[corner[0]] + b[1] * f[corner[1]] + b[2] * f[corner[2]] + b[3] * f[corner[3]];
-                    if (std::abs(interp - f[at]) > tol) return CellVerdict::Refine;
+    auto for_inside = [&](auto&& f) {
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    const Vec3 p{double(i), double(j), double(k)};
+                    double b[4];
+                    b[0] = signed_volume(p, P[1], P[2], P[3]) / vol;
+                    b[1] = signed_volume(P[0], p, P[2], P[3]) / vol;
+                    b[2] = signed_volume(P[0], P[1], p, P[3]) / vol;
+                    b[3] = 1 - b[0] - b[1] - b[2];
+                    if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9 || b[3] < -1e-9) continue;
+                    if (!f(g_.index(i, j, k), b)) return false;
                 }
+        return true;
+    };
+    // Materials with an accuracy of their own: the strictest of those met in
+    // the tet holds every level crossing it (the interface between two
+    // volumes' materials is a level of the higher one only).
+    if (material_accuracy_) {
+        std::array<MaterialId, 8> seen;
+        int nseen = 0;
+        bool several = false;
+        for_inside([&](std::size_t at, const double*) {
+            const MaterialId m = sample_material(at);
+            if (std::find(seen.begin(), seen.begin() + nseen, m) == seen.begin() + nseen) {
+                if (nseen == static_cast<int>(seen.size())) return false;
+                seen[nseen++] = m;
             }
-    return CellVerdict::Keep;
+            several = nseen > 1;
+            return true;
+        });
+        double mt = INFINITY;
+        if (several)
+            for (int s = 0; s < nseen; ++s)
+                if (seen[s] >= 0 && mt_[seen[s]].accuracy >= 0) mt = std::min(mt, mt_[seen[s]].accuracy);
+        if (!(mt > 0)) return CellVerdict::Refine;
+        for (int c = 0; c < ncross; ++c) crossing[c].tol = std::min(crossing[c].tol, mt);
+    }
+    const double band = g_.h;
+    const bool accurate = for_inside([&](std::size_t at, const double* b) {
+        for (int c = 0; c < ncross; ++c) {
+            const float* f = vols_[crossing[c].w].samples;
+            const double interp = b[0] * f[corner[0]] + b[1] * f[corner[1]] + b[2] * f[corner[2]] + b[3] * f[corner[3]];
+            const double L = crossing[c].level, e = std::abs(interp - f[at]);
+            if (std::min(std::abs(interp - L), std::abs(f[at] - L)) > band + crossing[c].tol) continue;
+            if (e > crossing[c].tol) return false;
+        }
+        return true;
+    });
+    return accurate ? CellVerdict::Keep : CellVerdict::Refine;
+}
+
+// BCC band: a level that must stay fine (accuracy 0) within two cells of a
+// tet's bounding box [lo, hi] makes the tet fine too, so the cells the
+// level crosses and their face neighbours have fine neighbours and become
+// BCC cells (generate_adaptive_tets).
+bool Mesher::close_to_fine_level(const int* lo, const int* hi) const {
+    if (!opt_.adaptive_bcc) return false;
+    int dlo[3], dhi[3];
+    const int n[3] = {g_.nx, g_.ny, g_.nz};
+    for (int a = 0; a < 3; ++a) dlo[a] = std::max(0, lo[a] - 2), dhi[a] = std::min(n[a] - 1, hi[a] + 2);
+    for (int w = 0; w < nvol_; ++w) {
+        const VolumeInfo& vi = vols_[w];
+        bool any = false;
+        for (std::size_t l = 0; l < vi.levels.size(); ++l) any = any || !(vi.level_accuracy[l] > 0);
+        if (!any) continue;
+        double mn = INFINITY, mx = -INFINITY;
+        for (int k = dlo[2]; k <= dhi[2]; ++k)
+            for (int j = dlo[1]; j <= dhi[1]; ++j)
+                for (int i = dlo[0]; i <= dhi[0]; ++i) {
+                    const double x = vi.samples[g_.index(i, j, k)];
+                    mn = std::min(mn, x), mx = std::max(mx, x);
+                }
+        for (std::size_t l = 0; l < vi.levels.size(); ++l)
+            if (!(vi.level_accuracy[l] > 0) && vi.levels[l] >= mn - vi.eps && vi.levels[l] <= mx + vi.eps) return true;
+    }
+    return false;
+}
+
+// The material the mesher gives lattice point `at` (kNoMaterial for air or
+// a procedural substance), read from its samples as assign_tags reads a tet.
+MaterialId Mesher::sample_material(std::size_t at) const {
+    for (int w = 0; w < nvol_; ++w) {
+        const int r = range_of(w, static_cast<double>(vols_[w].samples[at]));
+        if (substance_key(w, r) >= 0) return vols_[w].sv->ranges[r].substance.material;
+    }
+    return kNoMaterial;
+}
+
+// The value of volume w at the centre of cell (i, j, k) for the adaptive
+// lattice's BCC cells: as the uniform BCC lattice computes its centres
+// (generate_bcc_tets): the tricubic interpolant at the midpoint (weights
+// (-1, 9, 9, -1) / 16 per axis), limited to the corners' range; trilinear
+// at the lattice's boundary and where the stencil holds a clamped sample.
+double Mesher::centre_value(int i, int j, int k, int w) const {
+    const VolumeInfo& vi = vols_[w];
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    for (int q = 0; q < 8; ++q) {
+        const double x = vi.samples[g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))];
+        sum += x, lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (!(i > 0 && j > 0 && k > 0 && i + 2 < g_.nx && j + 2 < g_.ny && k + 2 < g_.nz)) return sum / 8;
+    static const double W[4] = {-1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16};
+    double c3 = 0;
+    for (int c = 0; c < 4; ++c)
+        for (int b = 0; b < 4; ++b)
+            for (int a = 0; a < 4; ++a) {
+                const std::size_t at = g_.index(i - 1 + a, j - 1 + b, k - 1 + c);
+                if (!vi.clamped.empty() && !(vi.samples[at] == vi.sv->values[at])) return sum / 8;
+                c3 += W[a] * W[b] * W[c] * vi.samples[at];
+            }
+    return std::clamp(c3, lo, hi);
 }
 
 void Mesher::generate_adaptive_tets() {
@@ -479,6 +605,46 @@ void Mesher::generate_adaptive_tets() {
     GradedLatticeStats gs;
     std::vector<Tet> tets = graded_lattice_tets(
         g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
+    if (opt_.adaptive_bcc) {
+        // cells a level crosses (by their corners' samples)
+        auto crossed = [&](int i, int j, int k) {
+            for (int w = 0; w < nvol_; ++w) {
+                double mn = INFINITY, mx = -INFINITY;
+                for (int q = 0; q < 8; ++q) {
+                    const double x = vols_[w].samples[g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))];
+                    mn = std::min(mn, x), mx = std::max(mx, x);
+                }
+                for (double L : vols_[w].levels)
+                    if (L >= mn - vols_[w].eps && L <= mx + vols_[w].eps) return true;
+            }
+            return false;
+        };
+        // ... and their face neighbours: a level between two cell centres
+        // crosses their BCC edge (as in the uniform lattice) instead of the
+        // pyramid tets of a cell next to Kuhn ones
+        auto wanted = [&](int i, int j, int k) {
+            if (crossed(i, j, k)) return true;
+            const int n[3] = {g_.nx - 1, g_.ny - 1, g_.nz - 1};
+            for (int a = 0; a < 3; ++a)
+                for (int d : {-1, 1}) {
+                    int c[3] = {i, j, k};
+                    c[a] += d;
+                    if (c[a] >= 0 && c[a] < n[a] && crossed(c[0], c[1], c[2])) return true;
+                }
+            return false;
+        };
+        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, wanted, G_);
+        if (static_cast<std::size_t>(G_) + cells.size() >= static_cast<std::size_t>(INT32_MAX) / 2)
+            throw RuntimeError(ErrorKind::Resource, "the adaptive lattice needs more than 2^30 vertices; lower the resolution");
+        npos_.resize(cells.size());
+        nval_.resize(cells.size() * nvol_);
+        tbb::parallel_for(std::size_t(0), cells.size(), [&](std::size_t r) {
+            const auto& c = cells[r];
+            npos_[r] = g_.point(c[0], c[1], c[2]) + Vec3{0.5 * g_.h, 0.5 * g_.h, 0.5 * g_.h};
+            for (int w = 0; w < nvol_; ++w) nval_[r * nvol_ + w] = centre_value(c[0], c[1], c[2], w);
+        });
+        if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(cells.size());
+    }
     // chunks of consecutive tets (the generator's order is deterministic)
     const std::size_t per = 1 << 15;
     chunks_.assign(std::max<std::size_t>(1, (tets.size() + per - 1) / per), TetChunk{});
