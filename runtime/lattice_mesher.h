@@ -52,6 +52,12 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
+    // Adaptive: the cells a fine level crosses and their face neighbours
+    // become BCC cells (runtime/adaptive_bcc_band.h: 12 tets, a centre with
+    // tricubic values), so the interfaces there are the uniform BCC
+    // lattice's; false: Kuhn tets (6 a cell, long diagonals: about 1.3-4x
+    // the interface error).
+    bool adaptive_bcc = true;
     // Background lattice of the uniform path (ignored when adaptive). Bcc
     // has 12 tets a cell against 5 (about 2.3x the tets at the same
     // resolution, 1.7x the time), higher quality and, with its centres'
@@ -63,11 +69,14 @@ struct LatticeOptions {
     bool warp_centres = true;
     // Where a level crosses a coarse tet, the tet may stay coarse if the
     // linear interpolant of its vertices is within this distance (field
-    // units) of every sample inside it, for every volume crossing there;
-    // a layer's own LayerRange::accuracy (>= 0) overrides it for the levels
-    // bounding that layer. < 0: 0.05 h; 0: interfaces always at the
-    // lattice spacing.
-    double adaptive_accuracy = -1;
+    // units) of the samples inside it near the level, for every volume
+    // crossing there; a layer's own LayerRange::accuracy (>= 0), and a
+    // material's Material::accuracy, override it for their levels (the
+    // strictest wins). <= 0 (default): interfaces at the lattice spacing,
+    // in BCC cells -- the uniform BCC lattice's very interfaces, with 56 %
+    // of its tets on nested spheres at 96 cells (bench/bench_adaptive.cpp);
+    // coarsened interfaces (Kuhn tets) cost more tets at equal error.
+    double adaptive_accuracy = 0;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;

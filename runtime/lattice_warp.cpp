@@ -103,7 +103,25 @@ public:
 
 private:
     Tet& tet(const StarRef& r) { return chunks_[r.chunk].tets[r.index]; }
-    bool slides(int32_t v) const { return acc_.slidable && acc_.keeps_other_levels && acc_.slidable(v); }
+    bool slides(int32_t v) const {
+        return acc_.slidable && acc_.keeps_other_levels && acc_.edge_in_interfaces && acc_.slidable(v);
+    }
+    // Edge (v, u) of candidate c's star lies in v's interfaces (the star's
+    // tets as they are now: the copies, translated).
+    bool slide_edge(int32_t c, int32_t v, int32_t u) {
+        others_.clear();
+        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
+            Tet t = star_tet_[s];
+            for (int32_t& x : t) x = now(x);
+            if (std::find(t.begin(), t.end(), u) == t.end()) continue;
+            std::array<int32_t, 2> o{};
+            int k = 0;
+            for (int32_t x : t)
+                if (x != v && x != u) o[k++] = x;
+            others_.push_back(o);
+        }
+        return acc_.edge_in_interfaces(v, u, others_);
+    }
 
     // The current id of a vertex of a star's copy, where candidates are
     // stored as -2 - (candidate index): a warped candidate's vertex is
@@ -355,7 +373,7 @@ private:
             if (cls_[u] != -cls_[v]) continue;
             double t = acc_.crossing(v, u);
             if (!(t < best || (t == best && target >= 0 && u < target))) continue;
-            if (sliding && !acc_.keeps_other_levels(v, u, t)) continue;
+            if (sliding && (!acc_.keeps_other_levels(v, u, t) || !slide_edge(c, v, u))) continue;
             best = t, target = u;
         }
         if (target < 0) return;
@@ -443,6 +461,7 @@ private:
     std::vector<uint8_t> edge_count_;
     std::vector<Vec3> link_pos_;
     Components comp_;
+    std::vector<std::array<int32_t, 2>> others_;  // slide_edge's scratch
     WarpStats st_;
 };
 

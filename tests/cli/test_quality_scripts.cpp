@@ -1,7 +1,7 @@
 // Quality thresholds on real scripts (issue 6), read back from the written
 // model by `strata info --json`: the demo candy (stripes, an almond mesh,
-// layers) and a layered armadillo (../shared/data), each with --repair, and
-// without it where warping alone has a bound to keep.
+// layers), the wrapped almond candy (Figure 2c) and a layered armadillo
+// (../shared/data), with the default sliver repair, against --no-repair.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -14,6 +14,7 @@ namespace fs = std::filesystem;
 using strata::test::run_strata;
 using strata::test::shared_data;
 using strata::test::temp_dir;
+using strata::test::read_file;
 using strata::test::write_file;
 
 struct Angles {
@@ -32,19 +33,40 @@ Angles angles_of(const fs::path& dir, const std::string& model) {
     return a;
 }
 
-TEST(QualityScripts, DemoCandyRepairedStaysWithinBounds) {
+TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
-    auto r = run_strata("run '" + demo + "' -o repaired.vtu --repair -q", dir);
+    ASSERT_EQ(run_strata("run '" + demo + "' -o plain.vtu --no-repair -q", dir).exit_code, 0);
+    auto r = run_strata("run '" + demo + "' -o repaired.vtu -q", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    Angles a = angles_of(dir, "repaired.vtu");
+    Angles plain = angles_of(dir, "plain.vtu"), a = angles_of(dir, "repaired.vtu");
+    EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(a.conforming);
+    // repair is the default: without it stripe x layer junctions keep slivers
+    EXPECT_LT(plain.min, 5.0);
     // stripes x layers x the almond: junction tets keep the worst angles
-    EXPECT_GE(a.min, 8.0);
-    EXPECT_LE(a.max, 163.0);
+    EXPECT_GE(a.min, 10.0);
+    EXPECT_LE(a.max, 162.0);
 }
 
-TEST(QualityScripts, LayeredArmadilloRepairedStaysWithinBounds) {
+TEST(QualityScripts, WrappedAlmondCandyMeetsTheAngleGoals) {
+    // Figure 2c: layers wrapped around the almond and the candy
+    // (from_volume_surface). The wrapper's first layer meets the inner
+    // surfaces without a second cut, so nothing is left but junctions with
+    // the stripes, and repair takes the model to the issue's bounds.
+    auto dir = temp_dir("quality-almond2");
+    const fs::path paper = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper";
+    auto r = run_strata("run '" + (paper / "almond_candy_2.vol").string() + "' -o m.vtu -q", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    Angles a = angles_of(dir, "m.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_GE(a.min, 12.0);
+    // of 5 k bad tets one stays just over, where the y = 0.2 stripe boundary
+    // meets the outer layer (162.1 degrees)
+    EXPECT_LE(a.max, 162.5);
+}
+
+TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo");
     write_file(dir / "arm.vol",
@@ -55,17 +77,48 @@ TEST(QualityScripts, LayeredArmadilloRepairedStaysWithinBounds) {
                "             interior_layer { material = FLESH thickness = fill } }\n"
                "  resolution = 48\n}\n");
     const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
-    ASSERT_EQ(run_strata("run " + inc + "arm.vol -o plain.vtu -q", dir).exit_code, 0);
-    auto r = run_strata("run " + inc + "arm.vol -o repaired.vtu --repair -q", dir);
+    ASSERT_EQ(run_strata("run " + inc + "arm.vol -o plain.vtu --no-repair -q", dir).exit_code, 0);
+    auto r = run_strata("run " + inc + "arm.vol -o repaired.vtu -q", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     Angles plain = angles_of(dir, "plain.vtu"), rep = angles_of(dir, "repaired.vtu");
     EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(rep.conforming);
     // thin skin (about 2 h) and fingers a few cells wide: warping alone
-    // leaves slivers there; repair lifts them
+    // leaves slivers there (6.3 degrees); repair lifts them
     EXPECT_GT(rep.min, plain.min);
-    EXPECT_GE(rep.min, 8.0);
+    EXPECT_GE(rep.min, 12.0);
     EXPECT_LE(rep.max, 162.0);
+}
+
+TEST(QualityScripts, RepairedStripesAreTheSameForAnyThreadCount) {
+    // warping, sliding (stripes across a layer) and the default repair together
+    auto dir = temp_dir("quality-threads");
+    write_file(dir / "s.vol",
+               "A = material { }\nB = material { }\nC = material { }\n"
+               "S = stripes { axis = { 1 0.3 0 } period = 0.3 materials = { A B } }\n"
+               "BALL = precedence {\n"
+               "  volume_1 = volume { distance_field = sphere { center = { 0.5 0 0 } radius = 0.4 }\n"
+               "                      layers = { interior_layer { material = C thickness = fill } } }\n"
+               "  volume_2 = volume { distance_field = sphere { radius = 1 }\n"
+               "                      layers = { interior_layer { material = S thickness = 0.2 }\n"
+               "                                 interior_layer { material = C thickness = fill } }\n"
+               "                      resolution = 28 } }\n");
+    auto one = run_strata("run s.vol -o one.vtu --threads 1 -v", dir);
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    ASSERT_EQ(run_strata("run s.vol -o two.vtu --threads 2 -q", dir).exit_code, 0);
+    EXPECT_NE(one.err.find("repair:"), std::string::npos) << one.err;  // there was something to repair
+    std::string a = read_file(dir / "one.vtu"), b = read_file(dir / "two.vtu");
+    EXPECT_GT(a.size(), 10000u);
+    EXPECT_TRUE(a == b) << "the .vtu files differ between 1 and 2 threads";
+}
+
+TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
+    auto dir = temp_dir("quality-flags");
+    write_file(dir / "b.vol", "B = volume { distance_field = sphere { radius = 1 } layers = { interior_layer { material = M thickness = fill } } }\nM = material { }\n");
+    auto r = run_strata("run b.vol -o b.vtu --repair --no-repair", dir);
+    EXPECT_EQ(r.exit_code, 64);
+    EXPECT_NE(r.err.find("--repair and --no-repair cannot be used together"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "b.vtu"));
 }
 
 }  // namespace
