@@ -384,37 +384,7 @@ void Mesher::generate_bcc_tets() {
                 if (c < 0) continue;
                 const std::size_t r = static_cast<std::size_t>(c - G_);
                 npos_[r] = g_.point(i, j, k) + Vec3{0.5 * g_.h, 0.5 * g_.h, 0.5 * g_.h};
-                // the 4x4x4 stencil fits inside the lattice
-                const bool cubic = i > 0 && j > 0 && k > 0 && i + 2 < g_.nx && j + 2 < g_.ny && k + 2 < g_.nz;
-                for (int w = 0; w < nvol_; ++w) {
-                    double sum = 0, lo = INFINITY, hi = -INFINITY;
-                    for (int q = 0; q < 8; ++q) {
-                        const double x =
-                            value(static_cast<int32_t>(g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))), w);
-                        sum += x, lo = std::min(lo, x), hi = std::max(hi, x);
-                    }
-                    double x = sum / 8;
-                    if (cubic) {
-                        // cubic interpolation at the midpoint along each axis
-                        static const double W[4] = {-1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16};
-                        double c3 = 0;
-                        bool exact = true;  // no sample of the stencil was clamped
-                        const VolumeInfo& vi = vols_[w];
-                        for (int c = 0; c < 4; ++c)
-                            for (int b = 0; b < 4; ++b)
-                                for (int a = 0; a < 4; ++a) {
-                                    const std::size_t at = g_.index(i - 1 + a, j - 1 + b, k - 1 + c);
-                                    c3 += W[a] * W[b] * W[c] * vi.samples[at];
-                                    if (!vi.clamped.empty() && !(vi.samples[at] == vi.sv->values[at])) exact = false;
-                                }
-                        // A stencil reaching a sampler's clamped far field
-                        // (+-inf beyond its band) would overshoot wildly:
-                        // trilinear there. Else within the corners' range,
-                        // so the centre crosses no level its corners don't.
-                        if (exact) x = std::clamp(c3, lo, hi);
-                    }
-                    nval_[r * nvol_ + w] = x;
-                }
+                for (int w = 0; w < nvol_; ++w) nval_[r * nvol_ + w] = centre_value(i, j, k, w);
             }
     });
     if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(nkept);
@@ -592,11 +562,13 @@ MaterialId Mesher::sample_material(std::size_t at) const {
     return kNoMaterial;
 }
 
-// The value of volume w at the centre of cell (i, j, k) for the adaptive
-// lattice's BCC cells: as the uniform BCC lattice computes its centres
-// (generate_bcc_tets): the tricubic interpolant at the midpoint (weights
-// (-1, 9, 9, -1) / 16 per axis), limited to the corners' range; trilinear
-// at the lattice's boundary and where the stencil holds a clamped sample.
+// The value of volume w at the centre of cell (i, j, k), for the BCC
+// lattice's centres (uniform and in the adaptive band): the tricubic
+// interpolant at the midpoint (weights (-1, 9, 9, -1) / 16 per axis),
+// limited to the corners' range, so the centre crosses no level its corners
+// don't; trilinear at the lattice's boundary and where the 4x4x4 stencil
+// holds a sample clamped from a sampler's far field (+-inf beyond its
+// band), where the cubic would overshoot wildly.
 double Mesher::centre_value(int i, int j, int k, int w) const {
     const VolumeInfo& vi = vols_[w];
     double sum = 0, lo = INFINITY, hi = -INFINITY;
