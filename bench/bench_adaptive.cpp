@@ -45,14 +45,7 @@ struct Row {
 };
 
 SampledScene spheres(int cells, MaterialTable& mt) {
-    Scene scene;
-    scene.materials = bench::table({"crust", "mantle", "core"});
-    LayeredVolume v;
-    v.name = "ball";
-    v.field = make_sphere({0, 0, 0}, 1.0);
-    v.interior = {LayerSpec{bench::mat(0), 0.2, false}, LayerSpec{bench::mat(1), 0.3, false},
-                  LayerSpec{bench::mat(2), 0, true}};
-    scene.precedence.push_back(v);
+    Scene scene = bench::nested_spheres();
     SamplingOptions so;
     so.resolution = cells;
     mt = scene.materials;

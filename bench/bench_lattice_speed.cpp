@@ -73,17 +73,7 @@ uint64_t model_hash(const TetModel& m) {
     return h.h;
 }
 
-Scene spheres() {
-    Scene scene;
-    scene.materials = table({"crust", "mantle", "core"});
-    LayeredVolume v;
-    v.name = "ball";
-    v.field = make_sphere({0, 0, 0}, 1.0);
-    LayerSpec crust{mat(0), 0.2, false}, mantle{mat(1), 0.3, false}, core{mat(2), 0, true};
-    v.interior = {crust, mantle, core};
-    scene.precedence.push_back(v);
-    return scene;
-}
+Scene spheres() { return bench::nested_spheres(); }
 
 Scene armadillo(const std::string& path) {
     Scene scene;

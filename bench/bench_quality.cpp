@@ -434,14 +434,7 @@ int main(int argc, char** argv) {
 
     // --- three nested spheres ------------------------------------------------
     if (cells > 0) {
-        Scene scene;
-        scene.materials = table({"crust", "mantle", "core"});
-        LayeredVolume v;
-        v.name = "ball";
-        v.field = make_sphere({0, 0, 0}, 1.0);
-        LayerSpec crust{mat(0), 0.2, false}, mantle{mat(1), 0.3, false}, core{mat(2), 0, true};
-        v.interior = {crust, mantle, core};
-        scene.precedence.push_back(v);
+        Scene scene = bench::nested_spheres();
         SamplingOptions so;
         so.resolution = cells;
         auto t0 = std::chrono::steady_clock::now();

@@ -151,12 +151,7 @@ Model nested_spheres(const std::string& name, int cells, double crust, double wa
     Model md;
     md.name = name;
     md.cells = cells;
-    md.scene.materials = table({"crust", "mantle", "core"});
-    LayeredVolume v;
-    v.name = "ball";
-    v.field = make_sphere({0, 0, 0}, 1.0);
-    v.interior = {LayerSpec{mat(0), crust, false}, LayerSpec{mat(1), 0.3, false}, LayerSpec{mat(2), 0, true}};
-    md.scene.precedence.push_back(v);
+    md.scene = bench::nested_spheres(crust);
     md.lattice.progress = false;
     md.lattice.warp = warp;
     const double r1 = 1 - crust, r2 = r1 - 0.3;

@@ -128,13 +128,7 @@ int main(int argc, char** argv) {
     std::printf("|-----------|----------------|---------------------|--------|----------|---------|---------|---------|---------|------|---------|-----------|-------|\n");
     double fine_h = 0;  // interface distances in units of the first spheres run's spacing
     auto spheres = [&](int n, const char* name, const std::vector<Config>& cfgs, double base, std::size_t base_tets) {
-        Scene scene;
-        scene.materials = table({"crust", "mantle", "core"});
-        LayeredVolume v;
-        v.name = "ball";
-        v.field = make_sphere({0, 0, 0}, 1.0);
-        v.interior = {LayerSpec{mat(0), 0.2, false}, LayerSpec{mat(1), 0.3, false}, LayerSpec{mat(2), 0, true}};
-        scene.precedence.push_back(v);
+        Scene scene = bench::nested_spheres();
         SamplingOptions so;
         so.resolution = n;
         SampledScene ss = sample_scene(scene, so);

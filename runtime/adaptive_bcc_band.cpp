@@ -1,24 +1,13 @@
 // BCC cells in the adaptive lattice's fine band (see adaptive_bcc_band.h).
 #include "runtime/adaptive_bcc_band.h"
 
+#include "runtime/bcc_lattice.h"
+
 #include <algorithm>
 #include <cstdint>
 #include <utility>
 
 namespace strata::detail {
-namespace {
-
-// Doubled coordinates (lattice points even, centres odd): exact orientation.
-using P3 = std::array<int64_t, 3>;
-
-int64_t orient(const P3& a, const P3& b, const P3& c, const P3& d) {
-    int64_t u[3], v[3], w[3];
-    for (int i = 0; i < 3; ++i) u[i] = b[i] - a[i], v[i] = c[i] - a[i], w[i] = d[i] - a[i];
-    return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
-}
-
-}  // namespace
-
 std::vector<std::array<int, 3>> make_bcc_band(int nx, int ny, int nz, std::vector<Tet>& tets,
                                               const std::function<bool(int, int, int)>& wants, int32_t first) {
     std::vector<std::array<int, 3>> out;
@@ -89,7 +78,7 @@ std::vector<std::array<int, 3>> make_bcc_band(int nx, int ny, int nz, std::vecto
     tets.resize(w);
     tets.reserve(w + 12 * out.size());
 
-    auto point = [&](int32_t v) -> P3 {
+    auto point = [&](int32_t v) -> BccPoint {
         if (v >= first) {
             const auto& c = out[static_cast<std::size_t>(v - first)];
             return {2 * c[0] + 1, 2 * c[1] + 1, 2 * c[2] + 1};
@@ -98,7 +87,7 @@ std::vector<std::array<int, 3>> make_bcc_band(int nx, int ny, int nz, std::vecto
         return {2 * x[0], 2 * x[1], 2 * x[2]};
     };
     auto add = [&](int32_t a, int32_t b, int32_t c, int32_t d) {
-        if (orient(point(a), point(b), point(c), point(d)) < 0) std::swap(c, d);
+        if (bcc_orient(point(a), point(b), point(c), point(d)) < 0) std::swap(c, d);
         tets.push_back(Tet{a, b, c, d});
     };
     static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};

@@ -20,19 +20,11 @@ int32_t number_bcc_centres(const std::vector<uint8_t>& kept, int32_t first, std:
     return n;
 }
 
-namespace {
-
-// Doubled coordinates (lattice points even, centres odd) so orientations
-// are exact integer determinants.
-using P3 = std::array<int64_t, 3>;
-
-int64_t orient(const P3& a, const P3& b, const P3& c, const P3& d) {
+int64_t bcc_orient(const BccPoint& a, const BccPoint& b, const BccPoint& c, const BccPoint& d) {
     int64_t u[3], v[3], w[3];
     for (int i = 0; i < 3; ++i) u[i] = b[i] - a[i], v[i] = c[i] - a[i], w[i] = d[i] - a[i];
     return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
-
-}  // namespace
 
 void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre, int rows,
                       std::vector<TetChunk>& chunks, std::pmr::memory_resource* memory) {
@@ -50,21 +42,21 @@ void bcc_lattice_tets(int nx, int ny, int nz, const std::vector<int32_t>& centre
     for (int a = 0; a < 3; ++a)
         for (int s = 0; s < 2; ++s) {
             const int b = (a + 1) % 3, c = (a + 2) % 3;
-            P3 pq[4];
+            BccPoint pq[4];
             for (int m = 0; m < 4; ++m) {
                 int p[3];
                 p[a] = s;
                 p[b] = off[m][0];
                 p[c] = off[m][1];
-                pq[m] = P3{2 * p[0], 2 * p[1], 2 * p[2]};
+                pq[m] = BccPoint{2 * p[0], 2 * p[1], 2 * p[2]};
             }
-            const P3 pc{1, 1, 1};
-            P3 pn = pc;
+            const BccPoint pc{1, 1, 1};
+            BccPoint pn = pc;
             pn[a] += s ? 2 : -2;
             if (s == 1)
-                for (int m = 0; m < 4; ++m) swap_shared[a][m] = orient(pc, pn, pq[m], pq[(m + 1) % 4]) < 0;
-            swap_pyramid[a][s][0] = orient(pc, pq[0], pq[1], pq[2]) < 0;
-            swap_pyramid[a][s][1] = orient(pc, pq[0], pq[2], pq[3]) < 0;
+                for (int m = 0; m < 4; ++m) swap_shared[a][m] = bcc_orient(pc, pn, pq[m], pq[(m + 1) % 4]) < 0;
+            swap_pyramid[a][s][0] = bcc_orient(pc, pq[0], pq[1], pq[2]) < 0;
+            swap_pyramid[a][s][1] = bcc_orient(pc, pq[0], pq[2], pq[3]) < 0;
         }
     auto cell_id = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * cy + j) * cx + i; };
     auto point_id = [&](const int* q) { return static_cast<int32_t>((static_cast<std::size_t>(q[2]) * ny + q[1]) * nx + q[0]); };

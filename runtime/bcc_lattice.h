@@ -15,6 +15,7 @@
 // Counting per cell, each of its six faces gives it two tets (half of the
 // four of a shared face, or its two pyramid tets): 12 tets per kept cell.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <memory_resource>
 #include <vector>
@@ -22,6 +23,12 @@
 #include "runtime/tet_cutting.h"
 
 namespace strata::detail {
+
+// BCC points in doubled lattice coordinates (lattice points even, cell
+// centres odd), so orientations are exact integer determinants.
+using BccPoint = std::array<int64_t, 3>;
+// Six times the signed volume of tet (a, b, c, d) in doubled coordinates.
+int64_t bcc_orient(const BccPoint& a, const BccPoint& b, const BccPoint& c, const BccPoint& d);
 
 // Numbers the centres: centre[c] = first + (number of kept cells before c)
 // for kept cells, -1 for the others. Cells are ordered i + cx (j + cy k)

@@ -69,14 +69,20 @@ Scene two_ball_scene(const TwoBalls& b, double exterior = 0) {
     return s;
 }
 
-TEST(VolumeSurface, RedistancedUnionOfBallsWithinOneCell) {
-    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
-    FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
+// A lattice of h = 0.05 around the two balls below.
+Grid two_ball_grid() {
     Grid g;
     g.h = 0.05;
     g.nx = 41;
     g.ny = g.nz = 31;
     g.origin = {-1.0, -0.75, -0.75};
+    return g;
+}
+
+TEST(VolumeSurface, RedistancedUnionOfBallsWithinOneCell) {
+    TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
+    FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
+    const Grid g = two_ball_grid();
     std::vector<float> v;
     f->sample(g, 1e30, v);
     double max_err = 0;
@@ -104,11 +110,7 @@ TEST(VolumeSurface, DistanceOutsideAUnionOfBallsHasNoBias) {
     // surface: a wrapping layer of 0.1 came out 4 % thin that way.
     TwoBalls balls({-0.25, 0, 0}, {0.3, 0.05, 0}, 0.45);
     FieldPtr f = make_volume_surface_field(two_ball_scene(balls));
-    Grid g;
-    g.h = 0.05;
-    g.nx = 41;
-    g.ny = g.nz = 31;
-    g.origin = {-1.0, -0.75, -0.75};
+    const Grid g = two_ball_grid();
     std::vector<float> v;
     f->sample(g, 1e30, v);
     double sum = 0, worst = 0;
