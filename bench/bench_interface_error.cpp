@@ -67,18 +67,10 @@ int main(int argc, char** argv) {
     std::vector<int> cells;
     for (int i = 1; i < argc; ++i) cells.push_back(std::atoi(argv[i]));
     if (cells.empty()) cells = {36, 48, 72};
-    MeshFieldOptions mo;
-    mo.warn = false;
-    auto field = std::make_shared<MeshField>(read_mesh(arm), "armadillo.obj", mo);
-    Box b = field->bounds();
-    const double size = std::max({b.size().x, b.size().y, b.size().z}), skin = 0.03 * size;
-    Scene scene;
-    scene.materials = bench::table({"skin", "flesh"});
-    LayeredVolume v;
-    v.name = "armadillo";
-    v.field = field;
-    v.interior = {LayerSpec{bench::mat(0), skin, false}, LayerSpec{bench::mat(1), 0, true}};
-    scene.precedence.push_back(v);
+    const bench::LayeredMesh model = bench::layered_armadillo(arm);
+    const Scene& scene = model.scene;
+    const auto& field = model.field;
+    const double skin = model.skin;
 
     std::printf("| cells | interface of           | level       |  samples |  mean  |  p50   |  p99   |  p99.9 |  max   |\n");
     std::printf("|-------|------------------------|-------------|----------|--------|--------|--------|--------|--------|\n");

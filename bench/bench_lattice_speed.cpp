@@ -75,22 +75,7 @@ uint64_t model_hash(const TetModel& m) {
 
 Scene spheres() { return bench::nested_spheres(); }
 
-Scene armadillo(const std::string& path) {
-    Scene scene;
-    scene.materials = table({"skin", "flesh"});
-    MeshFieldOptions mo;
-    mo.warn = false;
-    auto field = std::make_shared<MeshField>(read_mesh(path), "armadillo.obj", mo);
-    Box b = field->bounds();
-    const double size = std::max({b.size().x, b.size().y, b.size().z});
-    LayeredVolume v;
-    v.name = "armadillo";
-    v.field = field;
-    LayerSpec skin{mat(0), 0.03 * size, false}, flesh{mat(1), 0, true};
-    v.interior = {skin, flesh};
-    scene.precedence.push_back(v);
-    return scene;
-}
+Scene armadillo(const std::string& path) { return bench::layered_armadillo(path).scene; }
 
 void run(const std::string& name, const Scene& scene, int cells, int runs, const std::vector<int>& threads) {
     SamplingOptions so;

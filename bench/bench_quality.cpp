@@ -460,20 +460,9 @@ int main(int argc, char** argv) {
     // --- layered armadillo -----------------------------------------------------
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     if (arm_cells > 0 && std::filesystem::exists(arm)) {
-        Scene scene;
-        scene.materials = table({"skin", "flesh"});
-        TriangleMesh mesh = read_mesh(arm);
-        MeshFieldOptions mo;
-        mo.warn = false;
-        auto field = std::make_shared<MeshField>(std::move(mesh), "armadillo.obj", mo);
-        Box b = field->bounds();
-        const double size = std::max({b.size().x, b.size().y, b.size().z});
-        LayeredVolume v;
-        v.name = "armadillo";
-        v.field = field;
-        LayerSpec skin_layer{mat(0), 0.03 * size, false}, flesh{mat(1), 0, true};
-        v.interior = {skin_layer, flesh};
-        scene.precedence.push_back(v);
+        bench::LayeredMesh arm_model = bench::layered_armadillo(arm);
+        Scene& scene = arm_model.scene;
+        const auto field = arm_model.field;
         SamplingOptions so;
         so.resolution = arm_cells;
         auto t0 = std::chrono::steady_clock::now();
@@ -482,7 +471,7 @@ int main(int argc, char** argv) {
         LatticeOptions lo;
         lo.progress = false;
         TetModel lattice = mesh_lattice(ss, scene.materials, lo);
-        const double h = ss.grid.h, skin = 0.03 * size;
+        const double h = ss.grid.h, skin = arm_model.skin;
         std::fprintf(stderr, "armadillo: %d cells, h = %.4f, skin %.4f\n", arm_cells, h, skin);
         std::vector<double> vol0(2, 0.0);
         for (int32_t t = 0; t < lattice.num_tets(); ++t) vol0[lattice.tet_material[t]] += lattice.tet_volume(t);

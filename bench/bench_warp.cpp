@@ -168,18 +168,10 @@ int main(int argc, char** argv) {
     }
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     if (arm_cells > 0 && std::filesystem::exists(arm)) {
-        Scene scene;
-        scene.materials = table({"skin", "flesh"});
-        MeshFieldOptions mo;
-        mo.warn = false;
-        auto field = std::make_shared<MeshField>(read_mesh(arm), "armadillo.obj", mo);
-        Box b = field->bounds();
-        const double size = std::max({b.size().x, b.size().y, b.size().z}), skin = 0.03 * size;
-        LayeredVolume v;
-        v.name = "armadillo";
-        v.field = field;
-        v.interior = {LayerSpec{mat(0), skin, false}, LayerSpec{mat(1), 0, true}};
-        scene.precedence.push_back(v);
+        bench::LayeredMesh arm_model = bench::layered_armadillo(arm);
+        const Scene& scene = arm_model.scene;
+        const auto field = arm_model.field;
+        const double skin = arm_model.skin;
         SamplingOptions so;
         so.resolution = arm_cells;
         SampledScene ss = sample_scene(scene, so);

@@ -33,13 +33,25 @@ Angles angles_of(const fs::path& dir, const std::string& model) {
     return a;
 }
 
+// `strata run <args>` without and with the default repair (plain.vtu,
+// repaired.vtu in dir), each model's angles read back. A failed run leaves
+// the angles at their impossible defaults, so the callers' bounds fail too.
+struct PlainAndRepaired {
+    Angles plain, repaired;
+};
+
+PlainAndRepaired run_plain_and_repaired(const fs::path& dir, const std::string& args) {
+    auto p = run_strata("run " + args + " -o plain.vtu --no-repair -q", dir);
+    EXPECT_EQ(p.exit_code, 0) << p.err;
+    auto r = run_strata("run " + args + " -o repaired.vtu -q", dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return {angles_of(dir, "plain.vtu"), angles_of(dir, "repaired.vtu")};
+}
+
 TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
-    ASSERT_EQ(run_strata("run '" + demo + "' -o plain.vtu --no-repair -q", dir).exit_code, 0);
-    auto r = run_strata("run '" + demo + "' -o repaired.vtu -q", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    Angles plain = angles_of(dir, "plain.vtu"), a = angles_of(dir, "repaired.vtu");
+    const auto [plain, a] = run_plain_and_repaired(dir, "'" + demo + "'");
     EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(a.conforming);
     // repair is the default: without it stripe x layer junctions keep slivers
@@ -77,10 +89,7 @@ TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
                "             interior_layer { material = FLESH thickness = fill } }\n"
                "  resolution = 48\n}\n");
     const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
-    ASSERT_EQ(run_strata("run " + inc + "arm.vol -o plain.vtu --no-repair -q", dir).exit_code, 0);
-    auto r = run_strata("run " + inc + "arm.vol -o repaired.vtu -q", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    Angles plain = angles_of(dir, "plain.vtu"), rep = angles_of(dir, "repaired.vtu");
+    const auto [plain, rep] = run_plain_and_repaired(dir, inc + "arm.vol");
     EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(rep.conforming);
     // thin skin (about 2 h) and fingers a few cells wide: warping alone
