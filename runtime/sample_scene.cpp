@@ -104,6 +104,11 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
         s.name = v.name;
         s.ranges = v.lattice_ranges(h);
         reserve_huge(s.values, g.size());
+        // The margin covers a wrapping volume's reach below 0 (lattice_ranges)
+        // and, for every volume, the 4x4x4 stencils of the BCC centres next to
+        // its outermost levels: with exact samples there they stay tricubic
+        // (a 2 h margin left the demo candy at 8.7 degrees after repair
+        // instead of 10.1).
         v.field->sample(g, v.depth_needed() + (LayeredVolume::kWrapGapCells + 2) * h, s.values);
         if (s.values.size() != g.size())
             throw RuntimeError(ErrorKind::Internal, "volume '" + v.name + "': its field returned the wrong sample count");
