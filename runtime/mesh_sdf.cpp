@@ -23,6 +23,10 @@ namespace strata {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+// A ball rejects a triangle only when it is clearly farther than a vertex's
+// value, so a triangle whose distance rounds to the same float still gets
+// the chance to win the tie.
+constexpr double kTieMargin = 1 + 1e-5;
 
 bool repeated_index(const std::array<int, 3>& t) { return t[0] == t[1] || t[1] == t[2] || t[2] == t[0]; }
 
@@ -128,6 +132,46 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
     local_signs_ = winding_ && defects_.nonmanifold_edges == 0 && defects_.nonmanifold_vertices == 0 &&
                    defects_.inconsistent_edges == 0 && defects_.degenerate_faces == 0 &&
                    defects_.self_intersecting_pairs == 0;
+    // Each triangle's bounding ball, and the triangles along a Morton curve
+    // of their centres (for sample()'s patches).
+    tri_centre_.resize(nt);
+    tri_radius_.resize(nt);
+    double radius_sum = 0;
+    for (std::size_t t = 0; t < nt; ++t) {
+        Box b;
+        for (int v : mesh_.triangles[t]) b.extend(mesh_.vertices[v]);
+        tri_centre_[t] = (b.lo + b.hi) * 0.5;
+        double r2 = 0;
+        for (int v : mesh_.triangles[t]) {
+            const Vec3 d = mesh_.vertices[v] - tri_centre_[t];
+            r2 = std::max(r2, dot(d, d));
+        }
+        tri_radius_[t] = std::sqrt(r2);
+        radius_sum += tri_radius_[t];
+    }
+    mean_radius_ = nt ? std::max(radius_sum / static_cast<double>(nt), 1e-300) : 1.0;
+    {
+        const Vec3 lo = bounds_.lo, size = bounds_.size();
+        const double scale = static_cast<double>((1 << 21) - 1) / std::max({size.x, size.y, size.z, 1e-300});
+        auto spread = [](std::uint64_t x) {  // 21 bits to every third of 63
+            x &= 0x1fffff;
+            x = (x | x << 32) & 0x1f00000000ffffULL;
+            x = (x | x << 16) & 0x1f0000ff0000ffULL;
+            x = (x | x << 8) & 0x100f00f00f00f00fULL;
+            x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+            x = (x | x << 2) & 0x1249249249249249ULL;
+            return x;
+        };
+        std::vector<std::pair<std::uint64_t, int>> keyed(nt);
+        for (std::size_t t = 0; t < nt; ++t) {
+            const Vec3 q = (tri_centre_[t] - lo) * scale;
+            auto cell = [](double c) { return static_cast<std::uint64_t>(std::clamp(c, 0.0, 2097151.0)); };
+            keyed[t] = {spread(cell(q.x)) | spread(cell(q.y)) << 1 | spread(cell(q.z)) << 2, static_cast<int>(t)};
+        }
+        std::sort(keyed.begin(), keyed.end());
+        morton_.resize(nt);
+        for (std::size_t q = 0; q < nt; ++q) morton_[q] = keyed[q].second;
+    }
     distance_ = std::make_unique<MeshDistance>(mesh_);
     if (winding_) winding();
     if (local_signs_ && orientation_from_winding() < 0) {
@@ -212,104 +256,158 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
     const double width = std::max(options_.exact_band_cells, 1.0) * h;  // >= h keeps the band closed
     const float fwidth = static_cast<float>(width);
 
-    // Bin triangles by slabs of k planes; each slab is one task, and within a
-    // slab triangles are visited in index order, so the result (the first
-    // triangle reaching the smallest distance) is independent of threads.
+    // Patches: runs of triangles along a Morton curve, about a cell across
+    // (one triangle each where triangles are a cell or larger). Each patch
+    // is rasterised over the vertices within the band of its bounding ball,
+    // and a vertex that already holds a value nearer than the ball (or than
+    // a triangle's own ball) skips the exact tests: where triangles are far
+    // smaller than a cell (a fine scan on a coarse lattice) dozens of them
+    // reach each vertex, and this rejects most of them.
+    const int nt = static_cast<int>(mesh_.triangles.size());
+    const int per_patch = std::clamp(static_cast<int>(0.25 * h * h / (mean_radius_ * mean_radius_)), 1, 64);
+    struct Patch {
+        int first, count;  // into morton_
+        Vec3 centre;
+        double radius;
+        std::array<int, 6> range;  // i0 i1 j0 j1 k0 k1, i0 > i1 when outside the grid
+    };
+    std::vector<Patch> patches;
+    patches.reserve(nt / per_patch + 1);
+    for (int first = 0; first < nt; first += per_patch) {
+        Patch P;
+        P.first = first;
+        P.count = std::min(per_patch, nt - first);
+        Box b;
+        for (int q = first; q < first + P.count; ++q)
+            for (int v : mesh_.triangles[morton_[q]]) b.extend(mesh_.vertices[v]);
+        P.centre = (b.lo + b.hi) * 0.5;
+        P.radius = 0;
+        for (int q = first; q < first + P.count; ++q)
+            for (int v : mesh_.triangles[morton_[q]]) {
+                const Vec3 d = mesh_.vertices[v] - P.centre;
+                P.radius = std::max(P.radius, dot(d, d));
+            }
+        P.radius = std::sqrt(P.radius);
+        b = b.grown(width);
+        auto& r = P.range;
+        if (!(lattice_range(b.lo.x, b.hi.x, grid.origin.x, h, grid.nx, r[0], r[1]) &&
+              lattice_range(b.lo.y, b.hi.y, grid.origin.y, h, grid.ny, r[2], r[3]) &&
+              lattice_range(b.lo.z, b.hi.z, grid.origin.z, h, grid.nz, r[4], r[5])))
+            continue;
+        patches.push_back(P);
+    }
+    // Bin patches by slabs of k planes; each slab is one task, and within a
+    // slab patches are visited in order, so the result (the first triangle
+    // reaching the smallest distance) is independent of threads.
     constexpr int kSlab = 4;
     const int nslab = (grid.nz + kSlab - 1) / kSlab;
-    const int nt = static_cast<int>(mesh_.triangles.size());
-    std::vector<std::array<int, 6>> range(nt);  // i0 i1 j0 j1 k0 k1, i0 > i1 when outside the grid
     std::vector<std::size_t> start(nslab + 1, 0);
-    for (int t = 0; t < nt; ++t) {
-        const auto& tri = mesh_.triangles[t];
-        Box b;
-        for (int v : tri) b.extend(mesh_.vertices[v]);
-        b = b.grown(width);
-        auto& r = range[t];
-        bool in = lattice_range(b.lo.x, b.hi.x, grid.origin.x, h, grid.nx, r[0], r[1]) &&
-                  lattice_range(b.lo.y, b.hi.y, grid.origin.y, h, grid.ny, r[2], r[3]) &&
-                  lattice_range(b.lo.z, b.hi.z, grid.origin.z, h, grid.nz, r[4], r[5]);
-        if (!in) {
-            r = {1, 0, 1, 0, 1, 0};
-            continue;
-        }
-        for (int s = r[4] / kSlab; s <= r[5] / kSlab; ++s) ++start[s + 1];
-    }
-    for (int s = 0; s < nslab; ++s) start[s + 1] += start[s];
+    for (const Patch& P : patches)
+        for (int sl = P.range[4] / kSlab; sl <= P.range[5] / kSlab; ++sl) ++start[sl + 1];
+    for (int sl = 0; sl < nslab; ++sl) start[sl + 1] += start[sl];
     std::vector<int> binned(start[nslab]);
     {
         std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-        for (int t = 0; t < nt; ++t) {
-            const auto& r = range[t];
-            if (r[4] > r[5]) continue;
-            for (int s = r[4] / kSlab; s <= r[5] / kSlab; ++s) binned[fill[s]++] = t;
-        }
+        for (int q = 0; q < static_cast<int>(patches.size()); ++q)
+            for (int sl = patches[q].range[4] / kSlab; sl <= patches[q].range[5] / kSlab; ++sl) binned[fill[sl]++] = q;
     }
 
     // Beyond the exact band the distance is carried outward as closest
     // points (runtime/closest_point_transform.h), so the band records the
     // triangle nearest to each vertex. (Left uninitialised: only entries the
     // band writes are read.)
+    // The triangle each band vertex's value came from: ties go to the lowest
+    // index (as if the triangles were visited in index order), so patches
+    // change no value.
     const bool extend = band > width;
-    std::unique_ptr<std::int32_t[]> nearest_triangle(extend ? new std::int32_t[n] : nullptr);
+    std::unique_ptr<std::int32_t[]> nearest_triangle(new std::int32_t[n]);
     {
         Progress progress("distance to " + name_, static_cast<std::size_t>(nslab));
-        tbb::parallel_for(0, nslab, [&](int s) {
+        tbb::parallel_for(0, nslab, [&](int sl) {
             const double w2 = width * width;
-            for (std::size_t b = start[s]; b < start[s + 1]; ++b) {
-                const int t = binned[b];
+            // The exact test of triangle t at vertex p (row index `at`).
+            auto visit = [&](int t, const Vec3& p, std::size_t at, bool own_ball) {
+                float& slot = out[at];
+                if (own_ball) {
+                    const double held = std::fabs(slot) * kTieMargin + tri_radius_[t];
+                    const Vec3 pc = p - tri_centre_[t];
+                    if (dot(pc, pc) > held * held) return;
+                }
                 const auto& tri = mesh_.triangles[t];
-                const Vec3 &A = mesh_.vertices[tri[0]], &B = mesh_.vertices[tri[1]], &C = mesh_.vertices[tri[2]];
-                const Vec3& fn = face_normal_[t];
-                const bool planar_reject = dot(fn, fn) > 0.5;
-                const auto& r = range[t];
-                const int k0 = std::max(r[4], s * kSlab), k1 = std::min(r[5], s * kSlab + kSlab - 1);
-                // Along each lattice row, the vertices that can be within the
-                // band of the triangle form an interval of i: inside the slab
-                // |n.(p - A)| <= width and inside the three half-spaces
-                // m_e.(p - e0) >= -width bounding the triangle's prism
-                // (m_e the inward in-plane edge normals). Each constraint is
-                // linear in i.
+                const ClosestOnTriangle c =
+                    closest_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
+                const Vec3 d = p - c.point;
+                const double dd = dot(d, d);
+                if (dd > w2) return;
+                const float dist = static_cast<float>(std::sqrt(dd));
+                const float held = std::fabs(slot);
+                if (!(dist < held || (dist == held && t < nearest_triangle[at]))) return;
+                slot = (winding_ && !local_signs_) ? dist
+                                : static_cast<float>(pseudo_normal_sign(p, c.point, t, static_cast<int>(c.feature))) * dist;
+                nearest_triangle[at] = t;
+            };
+            for (std::size_t bi = start[sl]; bi < start[sl + 1]; ++bi) {
+                const Patch& P = patches[binned[bi]];
+                const auto& r = P.range;
+                const int k0 = std::max(r[4], sl * kSlab), k1 = std::min(r[5], sl * kSlab + kSlab - 1);
+                // A single triangle: along each lattice row, the vertices
+                // that can be within the band form an interval of i: inside
+                // the slab |n.(p - A)| <= width and inside the three
+                // half-spaces m_e.(p - e0) >= -width bounding the triangle's
+                // prism (m_e the inward in-plane edge normals). Each
+                // constraint is linear in i. A patch: the interval where the
+                // row is within width of the patch's ball.
+                const int t0 = morton_[P.first];
+                const Vec3& fn = face_normal_[t0];
+                const bool planar_reject = P.count == 1 && dot(fn, fn) > 0.5;
+                const auto& tri0 = mesh_.triangles[t0];
+                const Vec3* corner[3] = {&mesh_.vertices[tri0[0]], &mesh_.vertices[tri0[1]], &mesh_.vertices[tri0[2]]};
                 Vec3 m[3];
-                const Vec3* corner[3] = {&A, &B, &C};
                 if (planar_reject)
                     for (int e = 0; e < 3; ++e) m[e] = normalize(cross(fn, *corner[(e + 1) % 3] - *corner[e]));
+                const double reach = P.radius + width;
                 for (int k = k0; k <= k1; ++k)
                     for (int j = r[2]; j <= r[3]; ++j) {
                         const std::size_t row = grid.index(0, j, k);
                         int ia = r[0], ib = r[1];
+                        const Vec3 p0 = grid.point(0, j, k);
+                        // Clip [ia, ib] to { i : lo <= slope * i + offset <= hi }.
+                        auto clip = [&](double slope, double offset, double lo, double hi) {
+                            if (std::fabs(slope) > 1e-12 * h) {
+                                double a = (lo - offset) / slope, b = (hi - offset) / slope;
+                                if (a > b) std::swap(a, b);
+                                a = std::clamp(a, -1e9, 1e9);
+                                b = std::clamp(b, -1e9, 1e9);
+                                ia = std::max(ia, static_cast<int>(std::ceil(a - 1e-9)));
+                                ib = std::min(ib, static_cast<int>(std::floor(b + 1e-9)));
+                            } else if (offset < lo || offset > hi) {
+                                ib = ia - 1;
+                            }
+                        };
                         if (planar_reject) {
-                            const Vec3 p0 = grid.point(0, j, k);
-                            // Clip [ia, ib] to { i : lo <= slope * i + offset <= hi }.
-                            auto clip = [&](double slope, double offset, double lo, double hi) {
-                                if (std::fabs(slope) > 1e-12 * h) {
-                                    double a = (lo - offset) / slope, b = (hi - offset) / slope;
-                                    if (a > b) std::swap(a, b);
-                                    a = std::clamp(a, -1e9, 1e9);
-                                    b = std::clamp(b, -1e9, 1e9);
-                                    ia = std::max(ia, static_cast<int>(std::ceil(a - 1e-9)));
-                                    ib = std::min(ib, static_cast<int>(std::floor(b + 1e-9)));
-                                } else if (offset < lo || offset > hi) {
-                                    ib = ia - 1;
-                                }
-                            };
-                            clip(fn.x * h, dot(p0 - A, fn), -width, width);
+                            clip(fn.x * h, dot(p0 - *corner[0], fn), -width, width);
                             for (int e = 0; e < 3 && ia <= ib; ++e)
                                 clip(m[e].x * h, dot(p0 - *corner[e], m[e]), -width, 1e300);
-                            if (ia > ib) continue;
+                        } else {
+                            // (x - cx)^2 <= reach^2 - (y - cy)^2 - (z - cz)^2
+                            const double dy = p0.y - P.centre.y, dz = p0.z - P.centre.z;
+                            const double room = reach * reach - dy * dy - dz * dz;
+                            if (room < 0) continue;
+                            const double half = std::sqrt(room);
+                            clip(h, p0.x - P.centre.x, -half, half);
                         }
+                        if (ia > ib) continue;
                         for (int i = ia; i <= ib; ++i) {
                             const Vec3 p = grid.point(i, j, k);
-                            const ClosestOnTriangle c = closest_on_triangle(p, A, B, C);
-                            const Vec3 d = p - c.point;
-                            const double dd = dot(d, d);
-                            if (dd > w2) continue;
-                            const float dist = static_cast<float>(std::sqrt(dd));
-                            float& slot = out[row + i];
-                            if (!(dist < std::fabs(slot))) continue;
-                            slot = (winding_ && !local_signs_) ? dist
-                                            : static_cast<float>(pseudo_normal_sign(p, c.point, t, static_cast<int>(c.feature))) * dist;
-                            if (extend) nearest_triangle[row + i] = t;
+                            const std::size_t at = row + i;
+                            if (P.count == 1) {
+                                visit(t0, p, at, true);
+                                continue;
+                            }
+                            const double held = std::fabs(out[at]) * kTieMargin + P.radius;
+                            const Vec3 pc = p - P.centre;
+                            if (dot(pc, pc) > held * held) continue;
+                            for (int q = P.first; q < P.first + P.count; ++q) visit(morton_[q], p, at, true);
                         }
                     }
             }

@@ -1,8 +1,11 @@
 // The signed distance field of a triangle mesh (paper §4.2, `surface_mesh`).
 //
-// sample(): every triangle is rasterised into the grid over its box grown by
-// the exact band (a few cells); grid vertices within the band get the exact
-// distance to the nearest triangle. Signs come from the angle-weighted
+// sample(): the triangles, in patches of neighbours along a Morton curve
+// about a cell across (one triangle each where triangles are a cell or
+// larger), are rasterised into the grid over their boxes grown by the exact
+// band (a few cells); grid vertices within the band get the exact distance
+// to the nearest triangle. Bounding balls skip the exact test where a vertex
+// already holds a nearer value. Signs come from the angle-weighted
 // pseudo-normal of the closest feature (Baerentzen & Aanaes 2005) when the
 // mesh is a closed, consistently oriented 2-manifold without self-
 // intersections, and from the generalized winding number (|w| > 1/2 is
@@ -77,6 +80,10 @@ private:
     std::vector<std::array<Vec3, 3>> edge_normal_;   // per triangle corner edge
     std::vector<int> defect_edges_;                  // pairs of vertex indices: holes / non-manifold edges
     std::vector<Box> cap_boxes_;                     // where holes' virtual caps may lie
+    std::vector<Vec3> tri_centre_;                   // bounding ball of each triangle
+    std::vector<double> tri_radius_;
+    double mean_radius_ = 1;
+    std::vector<int> morton_;                        // triangles along a Morton curve of their centres
     std::unique_ptr<MeshDistance> distance_;
     mutable std::unique_ptr<WindingNumber> winding_number_;
     mutable std::once_flag winding_once_;

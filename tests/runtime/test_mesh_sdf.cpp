@@ -145,12 +145,17 @@ TEST(MeshSdf, SampledCubeMatchesAnalyticBoxDistance) {
     EXPECT_LE(worst_band, 1e-6);
 }
 
-TEST(MeshSdf, ArmadilloAgainstBruteForce) {
+// At 36 cells the armadillo's triangles are far smaller than a cell and
+// sample() rasterises patches of several; at 64, about one; at 128, one:
+// every way must give the exact distance within the 3-cell band.
+class MeshSdfArmadillo : public ::testing::TestWithParam<int> {};
+
+TEST_P(MeshSdfArmadillo, AgainstBruteForce) {
     STRATA_SKIP_WITHOUT(path, "meshes/armadillo.obj");
     TriangleMesh mesh = read_mesh(path.string());
     auto f = make_mesh_field(mesh, path.string());
     EXPECT_FALSE(f->uses_winding_numbers());
-    Grid g = grid_around(mesh.bounds(), 64, 6);
+    Grid g = grid_around(mesh.bounds(), GetParam(), 6);
     std::vector<float> v;
     f->sample(g, 1e30, v);
     ASSERT_EQ(v.size(), g.size());
@@ -181,11 +186,14 @@ TEST(MeshSdf, ArmadilloAgainstBruteForce) {
             EXPECT_NEAR(f->eval(p), ref, 1e-9);
         }
     }
-    EXPECT_LE(worst_band, 0.5 * g.h);
+    // (float samples of distances about 0.1: a few ulps)
+    EXPECT_LE(worst_band, 1e-6);
     EXPECT_LE(worst_beyond, 1.0 * g.h);
     RecordProperty("worst_band_over_h", std::to_string(worst_band / g.h));
     RecordProperty("worst_beyond_over_h", std::to_string(worst_beyond / g.h));
 }
+
+INSTANTIATE_TEST_SUITE_P(Cells, MeshSdfArmadillo, ::testing::Values(36, 64, 128));
 
 TEST(MeshSdf, SphereMatchesAnalyticWithinChordError) {
     STRATA_SKIP_WITHOUT(path, "meshes/sphere.obj");
