@@ -108,4 +108,44 @@ std::size_t count_tets_below_dihedral(const TetModel& m, double deg) {
     return n;
 }
 
+BadTetSurvey survey_bad_tets(const TetModel& m, double below_deg, double above_deg) {
+    BadTetSurvey s;
+    // Worst: the smallest minimum angle below the bound, else the largest
+    // maximum above it; the first of equals (deterministic).
+    auto worse = [&](const DihedralRange& r) {
+        if (s.worst < 0) return true;
+        const bool low = r.min_deg < below_deg, worst_low = s.worst_min_deg < below_deg;
+        if (low != worst_low) return low;
+        return low ? r.min_deg < s.worst_min_deg : r.max_deg > s.worst_max_deg;
+    };
+    for (int32_t t = 0; t < m.num_tets(); ++t) {
+        const Tet& k = m.tets[t];
+        const DihedralRange r = tet_dihedral_range(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]);
+        if (r.min_deg >= below_deg && r.max_deg <= above_deg) continue;
+        ++s.count;
+        if (worse(r)) {
+            s.worst = t;
+            s.worst_min_deg = r.min_deg;
+            s.worst_max_deg = r.max_deg;
+        }
+    }
+    if (s.worst < 0) return s;
+    const Tet& k = m.tets[s.worst];
+    s.worst_centroid = (m.positions[k[0]] + m.positions[k[1]] + m.positions[k[2]] + m.positions[k[3]]) / 4.0;
+    auto add = [&](int32_t t) {
+        const MaterialId id = m.tet_material[t];
+        if (id != kNoMaterial) s.materials_at_worst.push_back(id);
+    };
+    add(s.worst);
+    if (static_cast<std::size_t>(s.worst) < m.neighbors.size())
+        for (int32_t n : m.neighbors[s.worst]) {
+            if (n >= 0) add(n);
+            else s.on_boundary = true;
+        }
+    std::sort(s.materials_at_worst.begin(), s.materials_at_worst.end());
+    s.materials_at_worst.erase(std::unique(s.materials_at_worst.begin(), s.materials_at_worst.end()),
+                               s.materials_at_worst.end());
+    return s;
+}
+
 }  // namespace strata

@@ -48,4 +48,20 @@ double lattice_spacing_estimate(const TetModel& model);
 // Tets whose smallest dihedral angle is below `deg` degrees.
 std::size_t count_tets_below_dihedral(const TetModel& model, double deg);
 
+// The tets with a dihedral angle outside [below_deg, above_deg], for telling
+// the user where a model misses the bounds: how many, the worst (the
+// smallest minimum angle under the bound; if none is under it, the largest
+// maximum over it), its angles and centroid, and the materials
+// of it and its face neighbours (sorted, distinct; kNoMaterial is left out).
+// Needs the model's neighbours.
+struct BadTetSurvey {
+    std::size_t count = 0;
+    int32_t worst = -1;  // -1: none
+    double worst_min_deg = 0, worst_max_deg = 0;
+    Vec3 worst_centroid{0, 0, 0};
+    std::vector<MaterialId> materials_at_worst;
+    bool on_boundary = false;  // the worst tet has a face on the model's surface
+};
+BadTetSurvey survey_bad_tets(const TetModel& model, double below_deg, double above_deg);
+
 }  // namespace strata

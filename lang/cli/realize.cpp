@@ -23,6 +23,7 @@
 #include "runtime/progress.h"
 #include "runtime/render_png.h"
 #include "runtime/sampled_scene.h"
+#include "runtime/tet_quality.h"
 #include "runtime/tetgen_mesher.h"
 #include "runtime/volume_surface_field.h"
 
@@ -163,6 +164,31 @@ std::string Realizer::mesher_of(const Node& node) const {
     return options_.mesher.empty() ? "lattice" : options_.mesher;
 }
 
+// Where repair could not reach the angle bounds, say how many tets miss
+// them, where the worst is and between which materials, and why such tets
+// stay: a simulation user needs to know before the solver does.
+void report_bad_tets(const TetModel& model, const std::string& name, double h) {
+    const BadTetSurvey s = survey_bad_tets(model, 12, 162);
+    if (s.worst < 0) return;
+    std::string where;
+    for (std::size_t i = 0; i < s.materials_at_worst.size(); ++i) {
+        if (i > 0) where += i + 1 == s.materials_at_worst.size() ? " and " : ", ";
+        where += model.materials[s.materials_at_worst[i]].name;
+    }
+    if (s.materials_at_worst.size() > 1) where = " where " + where + " meet";
+    else if (!where.empty()) where = " in " + where;
+    if (s.on_boundary) where += where.empty() ? " on the model's surface" : ", on the model's surface";
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "strata: %s: %zu %s outside 12..162 degrees after repair; the worst (%.3g to %.4g "
+                  "degrees) is at (%.3g, %.3g, %.3g)%s. Such tets sit where a layer is thinner than the lattice "
+                  "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them.",
+                  name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", s.worst_min_deg, s.worst_max_deg,
+                  s.worst_centroid.x, s.worst_centroid.y,
+                  s.worst_centroid.z, where.c_str(), h);
+    report_note(line);
+}
+
 // Paper §4.4 after the lattice: TetGen on its interfaces, improvement and
 // simplification toward a tet count, or (--repair) repair of the bad tets. A
 // volume's own tets/mesher win over the command line's. h: the lattice
@@ -207,6 +233,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
                             " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + ", " +
                             std::to_string(stats.seconds) + " s");
+            if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h);
         }
     }
 }

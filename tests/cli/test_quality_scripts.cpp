@@ -131,3 +131,57 @@ TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
 }
 
 }  // namespace
+
+namespace {
+
+// A film far thinner than the lattice spacing (0.005 at h = 0.5): no local
+// repair can shape its tets well, and `strata run` must say so, with the
+// worst angle (the same one `strata info` reads back from the file), where
+// it is and in which materials. A well-shaped model gets no such note.
+const char* kThinFilm = R"(CORE = material { color = { 0.8 0.2 0.2 } }
+FILM = material { color = { 0.2 0.2 0.8 } }
+COATED = volume {
+  distance_field = sphere { radius = 1 }
+  layers = {
+    interior_layer { material = FILM thickness = 0.005 }
+    interior_layer { material = CORE thickness = fill }
+  }
+  resolution = 4
+}
+)";
+
+}  // namespace
+
+TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
+    auto dir = temp_dir("quality-note");
+    write_file(dir / "film.vol", kThinFilm);
+    auto r = run_strata("run film.vol -o film.vtu", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(
+        r.err, m,
+        std::regex("strata: COATED: ([0-9]+) tets stay outside 12\\.\\.162 degrees after repair; the worst \\(([0-9.]+) to "
+                   "([0-9.]+) degrees\\) is at \\([-0-9.e]+, [-0-9.e]+, [-0-9.e]+\\) (in FILM|where CORE and FILM meet)(, on the "
+                   "model's surface)?\\. Such tets sit where a layer is thinner than the lattice spacing \\(h = 0\\.5\\) "
+                   "or two cuts graze each other; a finer `resolution` confines them\\.\n")))
+        << r.err;
+    EXPECT_GT(std::stoul(m[1]), 0u);
+    const Angles a = angles_of(dir, "film.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_LT(a.min, 12.0);
+    // the note's worst angle is the file's smallest dihedral, to the 3 digits printed
+    EXPECT_NEAR(std::stod(m[2]), a.min, 0.006 * a.min) << r.err;
+    EXPECT_LE(std::stod(m[3]), a.max * 1.0001) << r.err;
+    // quiet means quiet
+    auto q = run_strata("run film.vol -o film.vtu -q", dir);
+    EXPECT_EQ(q.exit_code, 0);
+    EXPECT_EQ(q.err.find("stay outside"), std::string::npos) << q.err;
+    // and a model within the bounds gets no note
+    write_file(dir / "thick.vol", std::regex_replace(std::string(kThinFilm), std::regex("0\\.005"), "0.3"));
+    auto t = run_strata("run thick.vol -o thick.vtu", dir);
+    EXPECT_EQ(t.exit_code, 0) << t.err;
+    EXPECT_EQ(t.err.find("stay outside"), std::string::npos) << t.err;
+    const Angles b = angles_of(dir, "thick.vtu");
+    EXPECT_GE(b.min, 12.0);
+    EXPECT_LE(b.max, 162.0);
+}

@@ -130,6 +130,41 @@ TEST(TetQuality, ModelQualitiesAndCounts) {
     EXPECT_EQ(count_tets_below_dihedral(m, 50.0), 0u);
 }
 
+TEST(TetQuality, SurveyOfBadTetsFindsTheWorstAndItsMaterials) {
+    // A regular tet (material 0), the corner tet on its face (material 1,
+    // angles 54.7..90) and a sliver (material 2) on another face of the
+    // corner tet: with bounds 60..170 the corner tet and the sliver are bad,
+    // and the sliver (min < 2 degrees) is the worst.
+    TetModel m;
+    const double e = 0.01;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {1, -e, 1}};
+    m.tets = {{0, 1, 2, 3}, {1, 2, 3, 4}, {0, 1, 3, 5}};
+    for (Tet& t : m.tets)
+        if (signed_volume(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]) < 0)
+            std::swap(t[2], t[3]);
+    for (int i = 0; i < 3; ++i)
+        m.materials.add(Material{.name = std::string(1, static_cast<char>('a' + i))});
+    m.tet_material = {1, 0, 2};
+    m.rebuild_adjacency();
+    const Tet& k = m.tets[2];
+    const DihedralRange sliver = tet_dihedral_range(m.positions[k[0]], m.positions[k[1]], m.positions[k[2]], m.positions[k[3]]);
+    ASSERT_LT(sliver.min_deg, 5.0);
+    BadTetSurvey s = survey_bad_tets(m, 60, 170);
+    EXPECT_EQ(s.count, 2u);
+    EXPECT_EQ(s.worst, 2);
+    EXPECT_DOUBLE_EQ(s.worst_min_deg, sliver.min_deg);
+    EXPECT_DOUBLE_EQ(s.worst_max_deg, sliver.max_deg);
+    EXPECT_NEAR(s.worst_centroid.x, (0 + 1 + 0 + 1) / 4.0, 1e-15);
+    EXPECT_NEAR(s.worst_centroid.y, -e / 4.0, 1e-15);
+    // the sliver's own material and the corner tet's, across their shared face
+    EXPECT_EQ(s.materials_at_worst, (std::vector<MaterialId>{1, 2}));
+    EXPECT_TRUE(s.on_boundary);
+    // bounds every tet meets: nothing to report
+    BadTetSurvey none = survey_bad_tets(m, 0.5, 179.9);
+    EXPECT_EQ(none.count, 0u);
+    EXPECT_EQ(none.worst, -1);
+}
+
 TEST(TetQuality, LatticeSpacingOfTheFiveTetLattice) {
     // corner tets of the five-tet cube have volume h^3 / 6, the middle one h^3 / 3
     SampledScene s;
