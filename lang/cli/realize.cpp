@@ -180,9 +180,10 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h) {
     if (s.on_boundary) where += where.empty() ? " on the model's surface" : ", on the model's surface";
     char line[512];
     std::snprintf(line, sizeof line,
-                  "strata: %s: %zu %s outside 12..162 degrees after repair; the worst (%.3g to %.4g "
+                  "strata: %s: %zu %s outside 12..162 degrees after repair; the worst (%.4g to %.4g "
                   "degrees) is at (%.3g, %.3g, %.3g)%s. Such tets sit where a layer is thinner than the lattice "
-                  "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them.",
+                  "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them (with "
+                  "`mesher = adaptive` to keep the tet count down).",
                   name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", s.worst_min_deg, s.worst_max_deg,
                   s.worst_centroid.x, s.worst_centroid.y,
                   s.worst_centroid.z, where.c_str(), h);

@@ -163,7 +163,8 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
         std::regex("strata: COATED: ([0-9]+) tets stay outside 12\\.\\.162 degrees after repair; the worst \\(([0-9.]+) to "
                    "([0-9.]+) degrees\\) is at \\([-0-9.e]+, [-0-9.e]+, [-0-9.e]+\\) (in FILM|where CORE and FILM meet)(, on the "
                    "model's surface)?\\. Such tets sit where a layer is thinner than the lattice spacing \\(h = 0\\.5\\) "
-                   "or two cuts graze each other; a finer `resolution` confines them\\.\n")))
+                   "or two cuts graze each other; a finer `resolution` confines them \\(with "
+                   "`mesher = adaptive` to keep the tet count down\\)\\.\n")))
         << r.err;
     EXPECT_GT(std::stoul(m[1]), 0u);
     const Angles a = angles_of(dir, "film.vtu");
