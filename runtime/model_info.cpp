@@ -1,5 +1,8 @@
 #include "runtime/model_info.h"
 
+#include "runtime/tet_quality.h"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -54,6 +57,17 @@ ModelInfo model_info(const TetModel& m) {
         }
     info.check = check_model(m);
     info.quality = measure_quality(m);
+    const std::vector<double> q = model_tet_qualities(m);
+    if (!q.empty()) {
+        double sum = 0, lo = INFINITY;
+        for (double x : q) {
+            sum += x, lo = std::min(lo, x);
+            ++info.paper_quality.histogram[std::clamp(static_cast<int>(x), 0, 9)];
+        }
+        info.paper_quality.min = lo;
+        info.paper_quality.mean = sum / static_cast<double>(q.size());
+    }
+    info.outside_angle_bounds = survey_bad_tets(m, 12, 162).count;
     return info;
 }
 
@@ -70,6 +84,7 @@ std::string model_info_text(const ModelInfo& info) {
     if (info.tets) {
         const QualityStats& q = info.quality;
         o << "dihedral      min " << num(q.min_dihedral_deg) << " deg, max " << num(q.max_dihedral_deg) << " deg\n";
+        o << "bad tets      " << info.outside_angle_bounds << " with a dihedral angle under 12 or over 162 deg\n";
         o << "radius ratio  min " << num(q.min_radius_ratio) << ", mean " << num(q.mean_radius_ratio) << "\n";
         std::size_t most = 1;
         for (auto c : q.radius_ratio_histogram) most = std::max(most, c);
@@ -77,6 +92,18 @@ std::string model_info_text(const ModelInfo& info) {
             char label[32];
             std::snprintf(label, sizeof label, "  %.1f-%.1f  ", b / 10.0, (b + 1) / 10.0);
             std::size_t c = q.radius_ratio_histogram[b];
+            o << label << std::string(static_cast<std::size_t>(std::lround(30.0 * c / most)), '#')
+              << std::string(30 - static_cast<std::size_t>(std::lround(30.0 * c / most)), ' ') << ' ' << c << "\n";
+        }
+        const PaperQuality& pq = info.paper_quality;
+        o << "quality       min " << num(pq.min) << ", mean " << num(pq.mean)
+          << " (paper §4.4: 0.7 shape + 0.3 size, 0..10, size against volume / tets)\n";
+        most = 1;
+        for (auto c : pq.histogram) most = std::max(most, c);
+        for (int b = 0; b < 10; ++b) {
+            char label[32];
+            std::snprintf(label, sizeof label, "  %2d-%-2d    ", b, b + 1);
+            std::size_t c = pq.histogram[b];
             o << label << std::string(static_cast<std::size_t>(std::lround(30.0 * c / most)), '#')
               << std::string(30 - static_cast<std::size_t>(std::lround(30.0 * c / most)), ' ') << ' ' << c << "\n";
         }
@@ -119,8 +146,13 @@ std::string model_info_json(const ModelInfo& info) {
           << ", \"histogram\": [";
         for (int b = 0; b < 10; ++b) o << (b ? ", " : "") << q.radius_ratio_histogram[b];
         o << "]},\n";
+        o << "  \"outside_12_162_deg\": " << info.outside_angle_bounds << ",\n";
+        o << "  \"quality\": {\"min\": " << json_num(info.paper_quality.min) << ", \"mean\": "
+          << json_num(info.paper_quality.mean) << ", \"histogram\": [";
+        for (int b = 0; b < 10; ++b) o << (b ? ", " : "") << info.paper_quality.histogram[b];
+        o << "]},\n";
     } else {
-        o << "  \"dihedral_deg\": null,\n  \"radius_ratio\": null,\n";
+        o << "  \"dihedral_deg\": null,\n  \"radius_ratio\": null,\n  \"outside_12_162_deg\": null,\n  \"quality\": null,\n";
     }
     o << "  \"materials\": [";
     for (std::size_t i = 0; i < info.materials.size(); ++i) {

@@ -119,7 +119,8 @@ const char* kInfoHelp =
     "usage: strata info MODEL [--json]\n"
     "\n"
     "Reads a saved model (.vtu) and reports tets and vertices per material, volume per\n"
-    "material, the bounding box, the conformity check, dihedral angles and radius ratios.\n"
+    "material, the bounding box, the conformity check, dihedral angles, the tets under 12\n"
+    "or over 162 degrees, radius ratios and the paper's quality score (section 4.4).\n"
     "  --json               the same as one JSON object\n";
 
 // --- option scanning ---------------------------------------------------------
