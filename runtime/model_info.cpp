@@ -3,6 +3,7 @@
 #include "runtime/tet_quality.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -17,7 +18,13 @@ std::string num(double x) {
     return b;
 }
 
-std::string json_num(double x) { return std::isfinite(x) ? num(x) : "null"; }
+// JSON is read by programs: the shortest text that reads back as the same double.
+std::string json_num(double x) {
+    if (!std::isfinite(x)) return "null";
+    char b[64];
+    const auto r = std::to_chars(b, b + sizeof b, x);
+    return std::string(b, r.ptr);
+}
 
 std::string json_string(const std::string& s) {
     std::string o = "\"";

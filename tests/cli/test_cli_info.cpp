@@ -117,12 +117,12 @@ print(repr(Q.min()), repr(Q.mean()), bad, repr(ang.min()), repr(ang.max()))
     long bad = -1;
     ASSERT_EQ(std::sscanf(py.out.c_str(), "%lf %lf %ld %lf %lf", &qmin, &qmean, &bad, &dmin, &dmax), 5) << py.out;
     ASSERT_GT(bad, 0) << "unrepaired, some tets are outside the bounds";
-    EXPECT_NEAR(json_number(info.out, "\"quality\": \\{\"min\": "), qmin, 1e-5 * qmin) << info.out;
-    EXPECT_NEAR(json_number(info.out, "\"quality\": \\{\"min\": [-0-9.eE+]+, \"mean\": "), qmean, 1e-5 * qmean);
+    EXPECT_NEAR(json_number(info.out, "\"quality\": \\{\"min\": "), qmin, 1e-9 * qmin) << info.out;
+    EXPECT_NEAR(json_number(info.out, "\"quality\": \\{\"min\": [-0-9.eE+]+, \"mean\": "), qmean, 1e-9 * qmean);
     EXPECT_EQ(json_integer(info.out, "outside_12_162_deg"), bad);
-    EXPECT_NEAR(json_number(info.out, "\"dihedral_deg\": \\{\"min\": "), dmin, 1e-4);
-    EXPECT_NEAR(json_number(info.out, "\"dihedral_deg\": \\{\"min\": [-0-9.eE+]+, \"max\": "), dmax, 1e-5 * dmax);
-    // (the JSON has six significant digits)
+    // (numpy's arccos and the runtime's angle formula differ in the last digits)
+    EXPECT_NEAR(json_number(info.out, "\"dihedral_deg\": \\{\"min\": "), dmin, 1e-9 * dmax);
+    EXPECT_NEAR(json_number(info.out, "\"dihedral_deg\": \\{\"min\": [-0-9.eE+]+, \"max\": "), dmax, 1e-9 * dmax);
     // the histogram counts every tet
     std::smatch m;
     ASSERT_TRUE(std::regex_search(info.out, m, std::regex("\"quality\": \\{[^}]*\"histogram\": \\[([0-9, ]+)\\]")));
