@@ -312,13 +312,11 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
             for (int sl = patches[q].range[4] / kSlab; sl <= patches[q].range[5] / kSlab; ++sl) binned[fill[sl]++] = q;
     }
 
-    // Beyond the exact band the distance is carried outward as closest
-    // points (runtime/closest_point_transform.h), so the band records the
-    // triangle nearest to each vertex. (Left uninitialised: only entries the
-    // band writes are read.)
-    // The triangle each band vertex's value came from: ties go to the lowest
-    // index (as if the triangles were visited in index order), so patches
-    // change no value.
+    // The band records the triangle nearest to each vertex: ties go to the
+    // lowest index (as if the triangles were visited in index order, so the
+    // patches change no value), and beyond the band the distance is carried
+    // outward as closest points from it (runtime/closest_point_transform.h).
+    // (Left uninitialised: only entries the band writes are read.)
     const bool extend = band > width;
     std::unique_ptr<std::int32_t[]> nearest_triangle(new std::int32_t[n]);
     {
