@@ -6,7 +6,9 @@
 // resolutions. Baseline in the same run: the same measure on the interface
 // of the trilinear interpolant of the very samples the mesher cuts (points
 // on the sampled level set found by bisection along lattice edges), which
-// no lattice mesher of those samples can beat.
+// no lattice mesher of those samples can beat; and the model with its
+// interface vertices moved onto the true level sets (no validity checks),
+// the floor of a projection pass.
 //
 //   bench_interface_error [cells...]      (default 36 48 72)
 //
@@ -118,6 +120,30 @@ int main(int argc, char** argv) {
         }
         print(c, "model (bcc, repaired)", "0 (outside)", spread(std::move(outer), h));
         print(c, "model (bcc, repaired)", "-skin", spread(std::move(inner), h));
+        // What moving the interface vertices onto the true level sets would
+        // leave (Newton steps on the exact distance, no validity checks):
+        // the chords of triangles on curved parts, the floor of any pass
+        // that projects vertices.
+        std::vector<double> pouter, pinner;
+        for (InterfaceSurface is : m.interface_surfaces()) {
+            const bool outside = is.b == kNoMaterial;
+            const double level = outside ? 0.0 : -skin, e = 1e-3 * h;
+            for (Vec3& x : is.mesh.positions)
+                for (int it = 0; it < 3; ++it) {
+                    const Vec3 grad{(field->eval(x + Vec3{e, 0, 0}) - field->eval(x - Vec3{e, 0, 0})) / (2 * e),
+                                    (field->eval(x + Vec3{0, e, 0}) - field->eval(x - Vec3{0, e, 0})) / (2 * e),
+                                    (field->eval(x + Vec3{0, 0, e}) - field->eval(x - Vec3{0, 0, e})) / (2 * e)};
+                    const double g2 = dot(grad, grad);
+                    if (!(g2 > 1e-6)) break;
+                    x = x - grad * ((field->eval(x) - level) / g2);
+                }
+            for (const auto& t : is.mesh.triangles) {
+                const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
+                for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? pouter : pinner).push_back(std::fabs(field->eval(x) - level));
+            }
+        }
+        print(c, "vertices projected", "0 (outside)", spread(std::move(pouter), h));
+        print(c, "vertices projected", "-skin", spread(std::move(pinner), h));
     }
     std::printf("(distances |d(p) - level| / h; d = exact mesh distance; model samples: interface vertices and "
                 "triangle centroids)\n");
