@@ -39,6 +39,19 @@ std::string json_string(const std::string& s) {
     return o + "\"";
 }
 
+// Ten bins as bars of up to 30 '#', each line labelled by label(bin, buffer, size).
+template <class Label>
+void histogram(std::ostringstream& o, const std::array<std::size_t, 10>& counts, Label&& label) {
+    std::size_t most = 1;
+    for (auto c : counts) most = std::max(most, c);
+    for (int b = 0; b < 10; ++b) {
+        char text[32];
+        label(b, text, sizeof text);
+        const std::size_t c = counts[b], bar = static_cast<std::size_t>(std::lround(30.0 * c / most));
+        o << text << std::string(bar, '#') << std::string(30 - bar, ' ') << ' ' << c << "\n";
+    }
+}
+
 }  // namespace
 
 ModelInfo model_info(const TetModel& m) {
@@ -93,27 +106,13 @@ std::string model_info_text(const ModelInfo& info) {
         o << "dihedral      min " << num(q.min_dihedral_deg) << " deg, max " << num(q.max_dihedral_deg) << " deg\n";
         o << "bad tets      " << info.outside_angle_bounds << " with a dihedral angle under 12 or over 162 deg\n";
         o << "radius ratio  min " << num(q.min_radius_ratio) << ", mean " << num(q.mean_radius_ratio) << "\n";
-        std::size_t most = 1;
-        for (auto c : q.radius_ratio_histogram) most = std::max(most, c);
-        for (int b = 0; b < 10; ++b) {
-            char label[32];
-            std::snprintf(label, sizeof label, "  %.1f-%.1f  ", b / 10.0, (b + 1) / 10.0);
-            std::size_t c = q.radius_ratio_histogram[b];
-            o << label << std::string(static_cast<std::size_t>(std::lround(30.0 * c / most)), '#')
-              << std::string(30 - static_cast<std::size_t>(std::lround(30.0 * c / most)), ' ') << ' ' << c << "\n";
-        }
+        histogram(o, q.radius_ratio_histogram, [](int b, char* label, std::size_t n) {
+            std::snprintf(label, n, "  %.1f-%.1f  ", b / 10.0, (b + 1) / 10.0);
+        });
         const PaperQuality& pq = info.paper_quality;
         o << "quality       min " << num(pq.min) << ", mean " << num(pq.mean)
           << " (paper §4.4: 0.7 shape + 0.3 size, 0..10, size against volume / tets)\n";
-        most = 1;
-        for (auto c : pq.histogram) most = std::max(most, c);
-        for (int b = 0; b < 10; ++b) {
-            char label[32];
-            std::snprintf(label, sizeof label, "  %2d-%-2d    ", b, b + 1);
-            std::size_t c = pq.histogram[b];
-            o << label << std::string(static_cast<std::size_t>(std::lround(30.0 * c / most)), '#')
-              << std::string(30 - static_cast<std::size_t>(std::lround(30.0 * c / most)), ' ') << ' ' << c << "\n";
-        }
+        histogram(o, pq.histogram, [](int b, char* label, std::size_t n) { std::snprintf(label, n, "  %2d-%-2d    ", b, b + 1); });
     }
     o << "materials\n";
     std::size_t w = 8;
