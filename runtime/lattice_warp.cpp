@@ -1,12 +1,16 @@
 // Warping lattice vertices onto a level (see lattice_warp.h).
 #include "runtime/lattice_warp.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <numeric>
+#include <span>
+#include <type_traits>
 
 #include "runtime/huge_pages.h"
 #include "runtime/tet_model.h"
@@ -39,23 +43,6 @@ struct Components {
     void join(int a, int b) { parent[find(a)] = find(b); }
 };
 
-// The link of a star (its tets without the centre): local vertices and
-// triangles.
-struct Link {
-    std::vector<int32_t> verts;
-    std::vector<std::array<int, 3>> tris;
-    void clear() {
-        verts.clear();
-        tris.clear();
-    }
-    int local(int32_t id) {
-        for (std::size_t i = 0; i < verts.size(); ++i)
-            if (verts[i] == id) return static_cast<int>(i);
-        verts.push_back(id);
-        return static_cast<int>(verts.size()) - 1;
-    }
-};
-
 class Warper {
 public:
     Warper(std::vector<TetChunk>& chunks, std::vector<int8_t>& cls, double alpha, const WarpAccess& acc)
@@ -65,6 +52,11 @@ public:
         find_candidates();
         if (cands_.empty()) return st_;
         build_stars();
+        int max_star = 0;
+        for (std::size_t c = 0; c < cands_.size(); ++c) max_star = std::max(max_star, star_begin_[c + 1] - star_begin_[c]);
+        const bool small = max_star <= 85;
+        if (small) build_links<uint8_t>();
+        else build_links<int>();
         std::vector<int32_t> order(cands_.size());
         std::iota(order.begin(), order.end(), 0);
         std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
@@ -73,10 +65,6 @@ public:
         });
         cur_.resize(cands_.size());
         for (std::size_t i = 0; i < cands_.size(); ++i) cur_[i] = cands_[i].v;
-        link_at_.assign(cands_.size(), -1);
-        kept_links_.reserve(cands_.size());
-        kept_verts_.reserve(cands_.size() * 16);
-        kept_tris_.reserve(static_cast<std::size_t>(star_begin_.back()));
         // The order jumps around the lattice: fetch the stars a few
         // candidates ahead.
         for (std::size_t i = 0; i < order.size(); ++i) {
@@ -86,7 +74,8 @@ public:
                 const char* e = reinterpret_cast<const char*>(star_tet_.data() + star_begin_[f + 1]);
                 for (; p < e; p += 64) __builtin_prefetch(p);
             }
-            try_warp(order[i]);
+            if (small) try_warp<uint8_t>(order[i]);
+            else try_warp<int>(order[i]);
         }
         // The chunks' tets are read through the copies only, so the warped
         // vertices are replaced there afterwards, in parallel: each slot
@@ -231,50 +220,126 @@ private:
         });
     }
 
-    // The link of candidate c, into L, its vertices as stored in the star
-    // copies (candidates encoded, see now()). The copies never change, so
-    // neither does this: a warped candidate's link is kept for the checks
-    // of its neighbours.
-    void link_of(int32_t c, Link& L) const {
-        L.clear();
-        const int32_t centre = -2 - c;
-        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
-            std::array<int, 3> tri{};
-            int k = 0;
-            for (int32_t x : star_tet_[s])
-                if (x != centre) tri[k++] = L.local(x);
-            L.tris.push_back(tri);
+    // The links of all candidates, computed in parallel before the serial
+    // pass (they depend on the star copies only, which never change), so the
+    // serial pass only makes the decisions that depend on earlier warps. A
+    // candidate's link triangles are at its star's slots (star_begin_); its
+    // vertices (as stored in the copies, candidates encoded, see now()) at
+    // link_begin_, with room for a closed link's (a sphere: half the
+    // triangles + 2); a larger link (open or not a manifold) is appended
+    // afterwards, in candidate order. Also whether the link is closed, and
+    // the crossing fraction towards each link vertex on the other side
+    // (infinity for the others).
+    template <class I>
+    void build_links() {
+        const std::size_t nc = cands_.size();
+        std::vector<std::size_t> link_begin_(nc + 1);
+        link_begin_[0] = 0;
+        for (std::size_t k = 0; k < nc; ++k)
+            link_begin_[k + 1] = link_begin_[k] + static_cast<std::size_t>(star_begin_[k + 1] - star_begin_[k]) / 2 + 2;
+        const std::size_t room = link_begin_[nc];
+        reserve_huge(link_verts_, room);
+        link_verts_.resize(room);
+        auto& link_tris_ = tris<I>();
+        reserve_huge(link_tris_, static_cast<std::size_t>(star_begin_.back()));
+        link_tris_.resize(static_cast<std::size_t>(star_begin_.back()));
+        link_n_.assign(nc, 0);
+        closed_.assign(nc, 0);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            ClosedScratch scratch;
+            std::vector<int32_t> verts;
+            for (std::size_t k = r.begin(); k < r.end(); ++k) {
+                const int32_t c = static_cast<int32_t>(k);
+                const int nt = star_begin_[c + 1] - star_begin_[c];
+                verts.resize(3 * static_cast<std::size_t>(nt));
+                std::array<I, 3>* tris = link_tris_.data() + star_begin_[c];
+                const int n = link_of(c, verts.data(), tris);
+                link_n_[k] = n;
+                closed_[k] = closed(n, tris, nt, scratch);
+                if (static_cast<std::size_t>(n) <= link_begin_[k + 1] - link_begin_[k])
+                    std::copy(verts.begin(), verts.begin() + n, link_verts_.begin() + static_cast<std::ptrdiff_t>(link_begin_[k]));
+            }
+        });
+        // the larger links, at the end (link_at_ says where each link is)
+        link_at_.assign(link_begin_.begin(), link_begin_.end() - 1);
+        std::vector<int32_t> verts;
+        for (std::size_t k = 0; k < nc; ++k) {
+            const std::size_t n = static_cast<std::size_t>(link_n_[k]);
+            if (n <= link_begin_[k + 1] - link_begin_[k]) continue;
+            const int32_t c = static_cast<int32_t>(k);
+            verts.resize(3 * static_cast<std::size_t>(star_begin_[c + 1] - star_begin_[c]));
+            link_of(c, verts.data(), link_tris_.data() + star_begin_[c]);
+            link_at_[k] = link_verts_.size();
+            link_verts_.insert(link_verts_.end(), verts.begin(), verts.begin() + static_cast<std::ptrdiff_t>(n));
         }
+        // the crossing fractions (candidates' own ids: none has warped yet)
+        link_t_.resize(link_verts_.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k < r.end(); ++k) {
+                const int32_t v = cands_[k].v;
+                for (std::size_t i = link_at_[k], e = i + static_cast<std::size_t>(link_n_[k]); i < e; ++i) {
+                    const int32_t x = link_verts_[i], u = x >= 0 ? x : cands_[static_cast<std::size_t>(-2 - x)].v;
+                    link_t_[i] = cls_[u] == -cls_[v] ? acc_.crossing(v, u) : INFINITY;
+                }
+            }
+        });
+    }
+
+    // The link of candidate c into verts / tris (one triangle per star tet);
+    // returns the number of vertices.
+    template <class I>
+    int link_of(int32_t c, int32_t* verts, std::array<I, 3>* tris) const {
+        const int32_t centre = -2 - c;
+        int n = 0;
+        for (int32_t s = star_begin_[c]; s < star_begin_[c + 1]; ++s) {
+            std::array<I, 3>& tri = tris[s - star_begin_[c]];
+            int k = 0;
+            for (int32_t x : star_tet_[s]) {
+                if (x == centre) continue;
+                int i = 0;
+                while (i < n && verts[i] != x) ++i;
+                if (i == n) verts[n++] = x;
+                tri[k++] = static_cast<I>(i);
+            }
+        }
+        return n;
     }
 
     // A closed link (every edge in two triangles): the star is complete.
-    bool closed(const Link& L) {
-        const std::size_t n = L.verts.size();
+    struct ClosedScratch {
+        std::vector<uint8_t> edge_count;
+        std::vector<std::pair<int, int>> edges;
+    };
+    template <class I>
+    static bool closed(int nverts, const std::array<I, 3>* tris, int ntris, ClosedScratch& scratch) {
+        const std::span<const std::array<I, 3>> Ltris(tris, static_cast<std::size_t>(ntris));
+        auto& edge_count_ = scratch.edge_count;
+        const std::size_t n = static_cast<std::size_t>(nverts);
         if (n <= 64) {
             // edge counts in a small matrix (cleared where written)
             edge_count_.resize(64 * 64);
             bool ok = true;
-            for (const auto& t : L.tris)
+            for (const auto& t : Ltris)
                 for (int i = 0; i < 3; ++i) {
                     const int a = t[i], b = t[(i + 1) % 3];
                     uint8_t& k = edge_count_[std::min(a, b) * 64 + std::max(a, b)];
                     if (k < 255) ++k;
                 }
-            for (const auto& t : L.tris)
+            for (const auto& t : Ltris)
                 for (int i = 0; i < 3; ++i) {
                     const int a = t[i], b = t[(i + 1) % 3];
                     if (edge_count_[std::min(a, b) * 64 + std::max(a, b)] != 2) ok = false;
                 }
-            for (const auto& t : L.tris)
+            for (const auto& t : Ltris)
                 for (int i = 0; i < 3; ++i) {
                     const int a = t[i], b = t[(i + 1) % 3];
                     edge_count_[std::min(a, b) * 64 + std::max(a, b)] = 0;
                 }
             return ok;
         }
-        auto& edges = edges_;
+        auto& edges = scratch.edges;
         edges.clear();
-        for (const auto& t : L.tris)
+        for (const auto& t : Ltris)
             for (int i = 0; i < 3; ++i) {
                 int a = t[i], b = t[(i + 1) % 3];
                 edges.emplace_back(std::min(a, b), std::max(a, b));
@@ -292,7 +357,8 @@ private:
     // With the centre on the level (and `also_zero` too), are the link's
     // vertices below the level one connected set and those above another,
     // with its vertices on the level counted below, and again counted above?
-    bool one_level_curve(const int32_t* verts, int n, const std::array<int, 3>* tris, int ntris, int32_t also_zero) {
+    template <class I>
+    bool one_level_curve(const int32_t* verts, int n, const std::array<I, 3>* tris, int ntris, int32_t also_zero) {
         auto& cur = cur_cls_;
         cur.resize(static_cast<std::size_t>(n));
         bool any_zero = false;
@@ -356,7 +422,9 @@ private:
         return true;
     }
 
+    template <class I>
     void try_warp(int32_t c) {
+        const auto& link_tris_ = tris<I>();
         const int32_t v = cur_[c];
         if (cls_[v] == 0) return;
         // the nearest crossing now (neighbours may have been warped); a
@@ -364,14 +432,22 @@ private:
         const bool sliding = v >= acc_.warpable_below;
         // The least (fraction, vertex) over the far ends: the star's other
         // vertices are the link's, each looked at once.
-        Link& L = link_;
-        link_of(c, L);
+        const int nl = link_n_[static_cast<std::size_t>(c)], nt = star_begin_[c + 1] - star_begin_[c];
+        const int32_t* lverts = link_verts_.data() + link_at_[static_cast<std::size_t>(c)];
+        const double* lt = link_t_.data() + link_at_[static_cast<std::size_t>(c)];
+        const std::array<I, 3>* ltris = link_tris_.data() + star_begin_[c];
+        const std::span<const int32_t> Lverts(lverts, static_cast<std::size_t>(nl));
+        const std::span<const std::array<I, 3>> Ltris(ltris, static_cast<std::size_t>(nt));
         double best = alpha_;
         int32_t target = -1;
-        for (int32_t x : L.verts) {
+        // (a warped neighbour is on the level, so on neither side; the
+        // others' fractions were found in build_links, infinity where not
+        // on the other side)
+        for (int i = 0; i < nl; ++i) {
+            const int32_t x = lverts[i];
+            if (x < 0 && cur_[-2 - x] != cands_[-2 - x].v) continue;
             const int32_t u = now(x);
-            if (cls_[u] != -cls_[v]) continue;
-            double t = acc_.crossing(v, u);
+            const double t = lt[i];
             if (!(t < best || (t == best && target >= 0 && u < target))) continue;
             if (sliding && (!acc_.keeps_other_levels(v, u, t) || !slide_edge(c, v, u))) continue;
             best = t, target = u;
@@ -381,30 +457,29 @@ private:
             ++st_.refused_other_level;
             return;
         }
-        if (!closed(L)) {
+        if (!closed_[static_cast<std::size_t>(c)]) {
             ++st_.refused_incomplete;
             return;
         }
         // a tet with all four vertices on the level would have no side
-        for (const auto& t : L.tris)
-            if (cls_[now(L.verts[t[0]])] == 0 && cls_[now(L.verts[t[1]])] == 0 && cls_[now(L.verts[t[2]])] == 0) {
+        for (const auto& t : Ltris)
+            if (cls_[now(lverts[t[0]])] == 0 && cls_[now(lverts[t[1]])] == 0 && cls_[now(lverts[t[2]])] == 0) {
                 ++st_.refused_pinch;
                 return;
             }
-        const int nl = static_cast<int>(L.verts.size()), nt = static_cast<int>(L.tris.size());
-        if (!one_level_curve(L.verts.data(), nl, L.tris.data(), nt, -1)) {
+        if (!one_level_curve(lverts, nl, ltris, nt, -1)) {
             ++st_.refused_pinch;
             return;
         }
         // warped neighbours must still see one level curve with v on the
         // level (the warped vertices of this pass are the candidates whose
         // id changed; they are on the level)
-        for (int32_t zx : L.verts) {
+        for (int32_t zx : Lverts) {
             if (zx >= 0) continue;
             const int32_t k = -2 - zx;
             if (cur_[k] == cands_[k].v) continue;
-            const LinkRef& r = kept_links_[static_cast<std::size_t>(link_at_[k])];
-            if (!one_level_curve(kept_verts_.data() + r.verts, r.nverts, kept_tris_.data() + r.tris, r.ntris, v)) {
+            if (!one_level_curve(link_verts_.data() + link_at_[static_cast<std::size_t>(k)], link_n_[static_cast<std::size_t>(k)],
+                                 link_tris_.data() + star_begin_[k], star_begin_[k + 1] - star_begin_[k], v)) {
                 ++st_.refused_pinch;
                 return;
             }
@@ -414,13 +489,13 @@ private:
         // the link's positions once each; the star's tets list the link
         // triangle's vertices in their own order around the centre
         auto& lp = link_pos_;
-        lp.resize(L.verts.size());
-        for (std::size_t i = 0; i < L.verts.size(); ++i) lp[i] = acc_.position(now(L.verts[i]));
+        lp.resize(static_cast<std::size_t>(nl));
+        for (int i = 0; i < nl; ++i) lp[i] = acc_.position(now(lverts[i]));
         const int32_t centre = -2 - c;
         for (int32_t s = star_begin_[c], m = 0; s < star_begin_[c + 1]; ++s, ++m) {
             Vec3 q[4];
             const Tet& t = star_tet_[s];
-            for (int i = 0, k = 0; i < 4; ++i) q[i] = (t[i] == centre) ? p : lp[L.tris[m][k++]];
+            for (int i = 0, k = 0; i < 4; ++i) q[i] = (t[i] == centre) ? p : lp[ltris[m][k++]];
             if (!(signed_volume(q[0], q[1], q[2], q[3]) > 0)) {
                 ++st_.refused_inversion;
                 return;
@@ -430,10 +505,6 @@ private:
         if (cls_.size() <= static_cast<std::size_t>(id)) cls_.resize(static_cast<std::size_t>(id) + 1, 0);
         cls_[id] = 0;
         cur_[c] = id;  // the star's tets in the chunks follow after the loop (run())
-        link_at_[c] = static_cast<int32_t>(kept_links_.size());
-        kept_links_.push_back({static_cast<int32_t>(kept_verts_.size()), nl, static_cast<int32_t>(kept_tris_.size()), nt});
-        kept_verts_.insert(kept_verts_.end(), L.verts.begin(), L.verts.end());
-        kept_tris_.insert(kept_tris_.end(), L.tris.begin(), L.tris.end());
         ++st_.warped;
     }
 
@@ -446,19 +517,27 @@ private:
     std::vector<Tet> star_tet_;     // copies of the star tets, candidates encoded (see now())
     std::vector<int32_t> star_begin_;
     std::vector<int32_t> cur_;                     // current id of each candidate
-    // links of the warped candidates (link_at_: index in kept_links_, or -1)
-    struct LinkRef {
-        int32_t verts, nverts, tris, ntris;
-    };
-    std::vector<int32_t> link_at_;
-    std::vector<LinkRef> kept_links_;
-    std::vector<int32_t> kept_verts_;
-    std::vector<std::array<int, 3>> kept_tris_;
+    // every candidate's link (build_links)
+    std::vector<int32_t> link_verts_;
+    std::vector<double> link_t_;                 // crossing fraction per link vertex
+    std::vector<std::size_t> link_at_;         // where each link's vertices are
+    // link triangles (local vertex indices): bytes where every star has at
+    // most 85 tets (so a link at most 255 vertices), else ints
+    std::vector<std::array<uint8_t, 3>> tris8_;
+    std::vector<std::array<int, 3>> tris32_;
+    template <class I>
+    std::vector<std::array<I, 3>>& tris() {
+        if constexpr (std::is_same_v<I, uint8_t>) return tris8_;
+        else return tris32_;
+    }
+    template <class I>
+    const std::vector<std::array<I, 3>>& tris() const {
+        return const_cast<Warper*>(this)->tris<I>();
+    }
+    std::vector<int> link_n_;
+    std::vector<uint8_t> closed_;
     // scratch reused by every candidate
-    Link link_, other_link_;
-    std::vector<std::pair<int, int>> edges_;
     std::vector<int8_t> side_, cur_cls_;
-    std::vector<uint8_t> edge_count_;
     std::vector<Vec3> link_pos_;
     Components comp_;
     std::vector<std::array<int32_t, 2>> others_;  // slide_edge's scratch
