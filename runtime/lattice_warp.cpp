@@ -3,6 +3,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -59,20 +60,27 @@ public:
         else build_links<int>();
         std::vector<int32_t> order(cands_.size());
         std::iota(order.begin(), order.end(), 0);
-        std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+        // (a total order, as the vertices differ: the same for any sort)
+        tbb::parallel_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
             if (cands_[a].t != cands_[b].t) return cands_[a].t < cands_[b].t;
             return cands_[a].v < cands_[b].v;
         });
         cur_.resize(cands_.size());
         for (std::size_t i = 0; i < cands_.size(); ++i) cur_[i] = cands_[i].v;
-        // The order jumps around the lattice: fetch the stars a few
-        // candidates ahead.
+        // The order jumps around the lattice: fetch the stars and links a
+        // few candidates ahead.
         for (std::size_t i = 0; i < order.size(); ++i) {
             if (i + 6 < order.size()) {
                 const int32_t f = order[i + 6];
                 const char* p = reinterpret_cast<const char*>(star_tet_.data() + star_begin_[f]);
                 const char* e = reinterpret_cast<const char*>(star_tet_.data() + star_begin_[f + 1]);
                 for (; p < e; p += 64) __builtin_prefetch(p);
+                const std::size_t at = link_at_[static_cast<std::size_t>(f)];
+                __builtin_prefetch(link_verts_.data() + at);
+                __builtin_prefetch(link_t_.data() + at);
+                __builtin_prefetch(link_t_.data() + at + 8);
+                if (small) __builtin_prefetch(tris8_.data() + star_begin_[f]);
+                else __builtin_prefetch(tris32_.data() + star_begin_[f]);
             }
             if (small) try_warp<uint8_t>(order[i]);
             else try_warp<int>(order[i]);
