@@ -38,6 +38,9 @@ struct LayerSpec {
     // tets across them; 0 = always at the lattice spacing; < 0 = the
     // mesher's default.
     double accuracy = -1;
+    // The caller's tag for messages about this layer (the CLI: which layer
+    // of the script); -1 = none.
+    int origin = -1;
 };
 
 struct LayerRange {

@@ -126,6 +126,8 @@ double VelocityField::max_speed() const {
     return max_speed_;
 }
 
+bool is_velocity_field(const Field& f) { return dynamic_cast<const VelocityField*>(&f) != nullptr; }
+
 double spatial_reach(const Field& f) {
     if (auto* vf = dynamic_cast<const VelocityField*>(&f)) return vf->max_speed();
     return 1.0;

@@ -55,6 +55,9 @@ FieldPtr make_velocity_field(FieldPtr base, FieldPtr speed, VelocityOptions opti
 // How far in space one unit of a field's value can reach: max_speed() for a
 // velocity field, 1 for anything else (distances).
 double spatial_reach(const Field& f);
+// Whether f's values are arrival times of a velocity (layer thicknesses in
+// time, not distance).
+bool is_velocity_field(const Field& f);
 
 // The arrival time T on `grid` from the zero set of sampled values `phi`, with
 // per-vertex speeds (null: F = 1, plain re-distancing), correct for |T| <= limit.

@@ -25,6 +25,7 @@
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 #include "runtime/tetgen_mesher.h"
+#include "runtime/velocity_field.h"
 #include "runtime/volume_surface_field.h"
 
 namespace strata::cli {
@@ -42,6 +43,7 @@ public:
     Realizer(const lang::Program& program, const RunOptions& options, lang::DiagnosticEngine& diags)
         : program_(program),
           options_(options),
+          diags_(diags),
           binder_(materials_),
           native_(program, options, diags, [this](const NodePtr& m) { return binder_.material(*m); }) {
         binder_.set_native(&native_);
@@ -61,12 +63,16 @@ private:
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h);
+    void warn_thin_layers(const Scene& scene, double h);
 
     const lang::Program& program_;
     const RunOptions& options_;
+    lang::DiagnosticEngine& diags_;
     MaterialTable materials_;
     FieldBinder binder_;
     NativeBinder native_;
+    std::vector<lang::SourceRange> layer_ranges_;  // by LayerSpec::origin
+    std::vector<char> layer_warned_;
     std::map<const Node*, std::vector<LayeredVolume>> volume_cache_;
     std::map<const Node*, TetModel> model_cache_;
 };
@@ -83,7 +89,35 @@ LayerSpec Realizer::layer(const DValue& value, bool* interior) {
         spec.thickness = thickness->as_number();
     }
     if (const DValue* a = node.arg("accuracy")) spec.accuracy = a->as_number();
+    spec.origin = static_cast<int>(layer_ranges_.size());
+    layer_ranges_.push_back(node.range);
+    layer_warned_.push_back(0);
     return spec;
+}
+
+// A layer far thinner than the lattice spacing cannot get well-shaped tets
+// (a film of 0.16 h repairs to 12..162 degrees, one of 0.06 h leaves most
+// of its tets bad): say so at the layer, with the resolution that would do,
+// before the user meets the slivers. Thicknesses under a velocity are
+// times, not distances, and are left alone.
+void Realizer::warn_thin_layers(const Scene& scene, double h) {
+    constexpr double kThin = 0.1, kEnough = 0.16;  // in h
+    for (const LayeredVolume& v : scene.precedence) {
+        if (!v.field || is_velocity_field(*v.field)) continue;
+        for (const auto* stack : {&v.interior, &v.exterior})
+            for (const LayerSpec& l : *stack) {
+                if (l.fill || l.origin < 0 || layer_warned_[l.origin] || !(l.thickness > 0) || !(l.thickness < kThin * h))
+                    continue;
+                layer_warned_[l.origin] = 1;
+                char msg[400];
+                std::snprintf(msg, sizeof msg,
+                              "this layer is %.3g thick, %.2g of the lattice spacing h = %.3g: its tets cannot be well "
+                              "shaped; a resolution about %.0f times finer (h <= %.3g) would do, with `mesher = "
+                              "adaptive` to keep the tet count down",
+                              l.thickness, l.thickness / h, h, std::ceil(kEnough * h / l.thickness), l.thickness / kEnough);
+                diags_.warning(layer_ranges_[l.origin], msg);
+            }
+    }
 }
 
 std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
@@ -255,6 +289,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         if (options_.resolution > 0) sampling.resolution = options_.resolution;
         sampling.max_memory = options_.max_memory;
         SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
+        warn_thin_layers(scene, sampled.grid.h);
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
         lattice.adaptive = mesher_of(node) == "adaptive";

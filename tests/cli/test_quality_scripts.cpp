@@ -135,9 +135,10 @@ TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
 namespace {
 
 // A film far thinner than the lattice spacing (0.005 at h = 0.5): no local
-// repair can shape its tets well, and `strata run` must say so, with the
+// repair can shape its tets well, and `strata run` must say so: a warning
+// at the layer with the resolution that would do, and after repair the
 // worst angle (the same one `strata info` reads back from the file), where
-// it is and in which materials. A well-shaped model gets no such note.
+// it is and in which materials. A well-shaped model gets neither.
 const char* kThinFilm = R"(CORE = material { color = { 0.8 0.2 0.2 } }
 FILM = material { color = { 0.2 0.2 0.8 } }
 COATED = volume {
@@ -167,6 +168,14 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
                    "`mesher = adaptive` to keep the tet count down\\)\\.\n")))
         << r.err;
     EXPECT_GT(std::stoul(m[1]), 0u);
+    // ... and, at the layer, why and what would do (0.16 h repairs: 16 times finer)
+    const std::string layer = "    interior_layer { material = FILM thickness = 0.005 }";
+    EXPECT_NE(r.err.find("film.vol:6:5: warning: this layer is 0.005 thick, 0.01 of the lattice spacing h = 0.5: its "
+                         "tets cannot be well shaped; a resolution about 16 times finer (h <= 0.0312) would do, with "
+                         "`mesher = adaptive` to keep the tet count down\n    " +
+                         layer + "\n        ^" + std::string(layer.size() - 5, '~') + "\n"),
+              std::string::npos)
+        << r.err;
     const Angles a = angles_of(dir, "film.vtu");
     EXPECT_TRUE(a.conforming);
     EXPECT_LT(a.min, 12.0);
@@ -182,6 +191,7 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
     auto t = run_strata("run thick.vol -o thick.vtu", dir);
     EXPECT_EQ(t.exit_code, 0) << t.err;
     EXPECT_EQ(t.err.find("stay outside"), std::string::npos) << t.err;
+    EXPECT_EQ(t.err.find("warning:"), std::string::npos) << t.err;
     const Angles b = angles_of(dir, "thick.vtu");
     EXPECT_GE(b.min, 12.0);
     EXPECT_LE(b.max, 162.0);
