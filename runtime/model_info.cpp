@@ -87,7 +87,7 @@ ModelInfo model_info(const TetModel& m) {
         info.paper_quality.min = lo;
         info.paper_quality.mean = sum / static_cast<double>(q.size());
     }
-    info.outside_angle_bounds = survey_bad_tets(m, 12, 162).count;
+    info.outside_angle_bounds = survey_bad_tets(m, kGoodMinDihedralDeg, kGoodMaxDihedralDeg).count;
     return info;
 }
 
@@ -104,7 +104,8 @@ std::string model_info_text(const ModelInfo& info) {
     if (info.tets) {
         const QualityStats& q = info.quality;
         o << "dihedral      min " << num(q.min_dihedral_deg) << " deg, max " << num(q.max_dihedral_deg) << " deg\n";
-        o << "bad tets      " << info.outside_angle_bounds << " with a dihedral angle under 12 or over 162 deg\n";
+        o << "bad tets      " << info.outside_angle_bounds << " with a dihedral angle under " << num(kGoodMinDihedralDeg)
+          << " or over " << num(kGoodMaxDihedralDeg) << " deg\n";
         o << "radius ratio  min " << num(q.min_radius_ratio) << ", mean " << num(q.mean_radius_ratio) << "\n";
         histogram(o, q.radius_ratio_histogram, [](int b, char* label, std::size_t n) {
             std::snprintf(label, n, "  %.1f-%.1f  ", b / 10.0, (b + 1) / 10.0);

@@ -48,6 +48,10 @@ double lattice_spacing_estimate(const TetModel& model);
 // Tets whose smallest dihedral angle is below `deg` degrees.
 std::size_t count_tets_below_dihedral(const TetModel& model, double deg);
 
+// The dihedral bounds `strata run` repairs toward by default (the issue's
+// goal), which it and `strata info` report against.
+inline constexpr double kGoodMinDihedralDeg = 12, kGoodMaxDihedralDeg = 162;
+
 // The tets with a dihedral angle outside [below_deg, above_deg], for telling
 // the user where a model misses the bounds: how many, the worst (the
 // smallest minimum angle under the bound; if none is under it, the largest

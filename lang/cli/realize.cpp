@@ -202,7 +202,7 @@ std::string Realizer::mesher_of(const Node& node) const {
 // them, where the worst is and between which materials, and why such tets
 // stay: a simulation user needs to know before the solver does.
 void report_bad_tets(const TetModel& model, const std::string& name, double h) {
-    const BadTetSurvey s = survey_bad_tets(model, 12, 162);
+    const BadTetSurvey s = survey_bad_tets(model, kGoodMinDihedralDeg, kGoodMaxDihedralDeg);
     if (s.worst < 0) return;
     std::string where;
     for (std::size_t i = 0; i < s.materials_at_worst.size(); ++i) {
@@ -214,11 +214,12 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h) {
     if (s.on_boundary) where += where.empty() ? " on the model's surface" : ", on the model's surface";
     char line[512];
     std::snprintf(line, sizeof line,
-                  "strata: %s: %zu %s outside 12..162 degrees after repair; the worst (%.4g to %.4g "
+                  "strata: %s: %zu %s outside %g..%g degrees after repair; the worst (%.4g to %.4g "
                   "degrees) is at (%.3g, %.3g, %.3g)%s. Such tets sit where a layer is thinner than the lattice "
                   "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them (with "
                   "`mesher = adaptive` to keep the tet count down).",
-                  name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", s.worst_min_deg, s.worst_max_deg,
+                  name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", kGoodMinDihedralDeg,
+                  kGoodMaxDihedralDeg, s.worst_min_deg, s.worst_max_deg,
                   s.worst_centroid.x, s.worst_centroid.y,
                   s.worst_centroid.z, where.c_str(), h);
     report_note(line);
@@ -255,8 +256,8 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         // conformity is dropped with a warning instead of being written.
         ImproveOptions o;
         o.progress = options_.verbosity > 0;
-        o.repair_below_dihedral_deg = 12;
-        o.repair_above_dihedral_deg = 162;
+        o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
+        o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
         o.length_scale = h;
         TetModel repaired = model;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
