@@ -85,6 +85,7 @@ struct VolumeInfo {
     std::vector<double> level_accuracy;             // per level: adaptive tolerance (0 = always fine)
     bool procedural = false;                        // some range is procedural
     std::vector<std::pair<double, double>> claims;  // value intervals giving a material, merged
+    double envelope_top = -INFINITY;                // top of the outermost claim: below it, inside the volume
     double eps = 0;                                 // snapping distance of this volume's values
 };
 
@@ -134,7 +135,8 @@ private:
     // The range of volume w holding tet t: read at its vertex farthest from
     // every level (the tet lies between two consecutive levels), or at the
     // centroid if every vertex is on a level.
-    int tet_range(int w, const Tet& t) const {
+    int tet_range(int w, const Tet& t) const { return range_of(w, tet_value(w, t)); }
+    double tet_value(int w, const Tet& t) const {
         const auto& L = vols_[w].levels;
         double best = -1, x = value(t[0], w);
         for (int i = 0; i < 4; ++i) {
@@ -145,8 +147,17 @@ private:
         // All four on levels (a tet spanning a thin layer): the centroid is
         // strictly between them.
         if (best <= vols_[w].eps) x = 0.25 * (value(t[0], w) + value(t[1], w) + value(t[2], w) + value(t[3], w));
-        return range_of(w, x);
+        return x;
     }
+    // Value x of volume u lies in a cavity of u: below u's outermost
+    // material level, in no range giving a material (the hollow inside a
+    // shell). A volume wrapping u gives no material there (scene.h:
+    // LayeredVolume::wrapped), though its gap range reaches below 0.
+    bool in_cavity(int u, double x) const {
+        return x < vols_[u].envelope_top && substance_key(u, range_of(u, x)) < 0;
+    }
+    // The volumes w wraps: [first_wrapped(w), w).
+    int first_wrapped(int w) const { return std::max(0, w - vols_[w].sv->wrapped); }
 
     void setup_volumes();
     void generate_lattice_tets();
@@ -286,6 +297,7 @@ void Mesher::setup_volumes() {
             else
                 vi.claims.emplace_back(rs[r].lo, rs[r].hi);
         }
+        if (!vi.claims.empty()) vi.envelope_top = vi.claims.back().second;
     }
 }
 
@@ -557,7 +569,10 @@ bool Mesher::close_to_fine_level(const int* lo, const int* hi) const {
 MaterialId Mesher::sample_material(std::size_t at) const {
     for (int w = 0; w < nvol_; ++w) {
         const int r = range_of(w, static_cast<double>(vols_[w].samples[at]));
-        if (substance_key(w, r) >= 0) return vols_[w].sv->ranges[r].substance.material;
+        if (substance_key(w, r) < 0) continue;
+        bool cavity = false;
+        for (int u = first_wrapped(w); u < w && !cavity; ++u) cavity = in_cavity(u, vols_[u].samples[at]);
+        if (!cavity) return vols_[w].sv->ranges[r].substance.material;
     }
     return kNoMaterial;
 }
@@ -695,6 +710,8 @@ void Mesher::cut_level(int w, double level) {
         if (c != 0 && opt_.skip_claimed)
             for (int u = 0; u < w && c != 0; ++u) {
                 double y = value(v, u);
+                // a volume w wraps claims everything inside its surface, cavities included
+                if (u >= first_wrapped(w) && y < vols_[u].envelope_top - vols_[u].eps) c = 0;
                 for (const auto& iv : vols_[u].claims)
                     if (y > iv.first + vols_[u].eps && y < iv.second - vols_[u].eps) c = 0;
             }
@@ -838,7 +855,10 @@ void Mesher::assign_tags() {
             int32_t tag = -1;
             for (int w = 0; w < nvol_; ++w) {
                 int r = tet_range(w, ch.tets[i]);
-                if (substance_key(w, r) >= 0) {
+                if (substance_key(w, r) < 0) continue;
+                bool cavity = false;
+                for (int u = first_wrapped(w); u < w && !cavity; ++u) cavity = in_cavity(u, tet_value(u, ch.tets[i]));
+                if (!cavity) {
                     tag = vols_[w].range_offset + r;
                     break;
                 }

@@ -103,6 +103,7 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
         SampledVolume& s = out.volumes[i];
         s.name = v.name;
         s.ranges = v.lattice_ranges(h);
+        s.wrapped = v.wrapped;
         reserve_huge(s.values, g.size());
         // The margin covers a wrapping volume's reach below 0 (lattice_ranges)
         // and, for every volume, the 4x4x4 stencils of the BCC centres next to

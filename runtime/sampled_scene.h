@@ -14,7 +14,8 @@ namespace strata {
 struct SampledVolume {
     std::string name;
     std::vector<float> values;        // grid.size() samples of the volume's field
-    std::vector<LayerRange> ranges;   // copied from LayeredVolume::ranges()
+    std::vector<LayerRange> ranges;   // copied from LayeredVolume::lattice_ranges()
+    int wrapped = 0;                  // LayeredVolume::wrapped
 };
 
 struct SampledScene {

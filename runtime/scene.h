@@ -64,13 +64,19 @@ struct LayeredVolume {
     // lattice_ranges): the earlier volumes win inside their own surfaces,
     // the layer fills whatever gap is left, and level 0 is never cut.
     bool wraps_inner = false;
+    // How many volumes just before this one in the precedence list it wraps
+    // (its inner scene). Where one of them has a value below its outermost
+    // material level but gives no material there (its cavity, e.g. the
+    // hollow inside a shell), that is inside the surface this volume wraps:
+    // the mesher gives this volume no material there, gap or not.
+    int wrapped = 0;
 
     // The ranges of field values the layers cover, sorted by lo.
     std::vector<LayerRange> ranges() const;
     // The ranges meshed on a lattice of spacing h: ranges(), but a wrapping
     // volume without interior layers has its first exterior layer reach
-    // kWrapGapCells * h below 0 (so a cavity closer than that to the outer
-    // surface gets a lining of it).
+    // kWrapGapCells * h below 0 (outside the cavities of the volumes it
+    // wraps: see `wrapped`).
     std::vector<LayerRange> lattice_ranges(double h) const;
     static constexpr double kWrapGapCells = 2.0;
     // Total thickness of the exterior stack (how far outside the field is needed).

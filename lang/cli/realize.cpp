@@ -151,6 +151,7 @@ std::vector<LayeredVolume> Realizer::volume_node(const Node& node) {
         FieldPtr surface = guarded(df_node->range, [&] { return make_volume_surface_field(inner); });
         volume.field = binder_.with_velocity(surface, *df_node, df_node->range);
         volume.wraps_inner = true;
+        volume.wrapped = static_cast<int>(out.size());
     } else {
         volume.field = binder_.field(df, node);
     }

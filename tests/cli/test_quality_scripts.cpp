@@ -1,6 +1,7 @@
 // Quality thresholds on real scripts (issue 6), read back from the written
 // model by `strata info --json`: the demo candy (stripes, an almond mesh,
-// layers), the wrapped almond candy (Figure 2c) and a layered armadillo
+// layers), the wrapped almond candy (Figure 2c), the lumpy candy (Figure
+// 3d: velocities, a wrapper) and a layered armadillo
 // (../shared/data), with the default sliver repair, against --no-repair.
 #include <gtest/gtest.h>
 
@@ -76,6 +77,24 @@ TEST(QualityScripts, WrappedAlmondCandyMeetsTheAngleGoals) {
     // of 5 k bad tets one stays just over, where the y = 0.2 stripe boundary
     // meets the outer layer (162.1 degrees)
     EXPECT_LE(a.max, 162.5);
+}
+
+TEST(QualityScripts, LumpyCandyMeetsTheAngleGoals) {
+    // Figure 3d: a frosting of turbulent thickness, then a foil wrapper
+    // (from_volume_surface, desugared) whose first layer reaches 2 h below
+    // its level 0. Where the frosting was thinner than that, the foil lined
+    // the candy's hollow (92 % of its inner surface) in films that kept 325
+    // tets outside the bounds after repair (1.4 degrees); the wrapper now
+    // leaves the inner volume's cavity empty.
+    auto dir = temp_dir("quality-lumpy");
+    const fs::path paper = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper";
+    auto r = run_strata("run '" + (paper / "lumpy_candy.vol").string() + "' -o m.vtu", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
+    Angles a = angles_of(dir, "m.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_GE(a.min, 12.0);
+    EXPECT_LE(a.max, 162.0);
 }
 
 TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {

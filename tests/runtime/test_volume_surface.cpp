@@ -268,6 +268,79 @@ TEST(VolumeSurface, WrapperMeetsTheInnerVolumesWithoutAGap) {
     EXPECT_GT(measure_quality(m).min_dihedral_deg, measure_quality(apart).min_dihedral_deg);
 }
 
+// A hollow shell wrapped: the shell (0.5 .. 0.54, thinner than the
+// wrapper's 2 h reach below its level 0) keeps its hollow, which is a
+// cavity of the inner volume, inside the surface the wrapper wraps. Before
+// the wrapper skipped cavities it lined the hollow with its material (the
+// lumpy candy's foil covered 92 % of the candy's inner surface).
+TetModel mesh_wrapped_shell(bool skip_cavities, double* h_out) {
+    Scene scene;
+    LayeredVolume shell;
+    shell.name = "shell";
+    shell.field = make_sphere({0, 0, 0}, 0.5);
+    shell.exterior = {layer(0, 0.04)};
+    scene.precedence = {shell};
+    LayeredVolume wrap;
+    wrap.name = "wrap";
+    wrap.field = make_volume_surface_field(scene);
+    wrap.exterior = {layer(1, 0.15)};
+    wrap.wraps_inner = true;
+    wrap.wrapped = skip_cavities ? 1 : 0;
+    scene.precedence.push_back(wrap);
+    scene.materials.add(Material{"shell"});
+    scene.materials.add(Material{"wrap"});
+    SamplingOptions so;
+    so.resolution = 36;
+    LatticeOptions lo;
+    lo.progress = false;
+    SampledScene sampled = sample_scene(scene, so);
+    *h_out = sampled.grid.h;
+    return mesh_lattice(sampled, scene.materials, lo);
+}
+
+TEST(VolumeSurface, WrapperLeavesTheInnerVolumesCavitiesEmpty) {
+    double h = 0;
+    const TetModel m = mesh_wrapped_shell(true, &h);
+    ASSERT_GT(2 * h, 0.04);  // the case: the shell is thinner than the gap range
+    EXPECT_TRUE(check_model(m).conforming()) << check_model(m).summary();
+    auto ball = [](double r) { return 4.0 / 3.0 * kPi * r * r * r; };
+    double vol[2] = {0, 0};
+    double deepest_wrap = 1e300;
+    for (int32_t t = 0; t < m.num_tets(); ++t) {
+        vol[m.tet_material[t]] += m.tet_volume(t);
+        const Tet& q = m.tets[t];
+        Vec3 c = (m.positions[q[0]] + m.positions[q[1]] + m.positions[q[2]] + m.positions[q[3]]) * 0.25;
+        if (m.tet_material[t] == 1) deepest_wrap = std::min(deepest_wrap, length(c));
+    }
+    // no wrapper inside the shell's outer surface (0.54), up to the lattice's interpolation
+    EXPECT_GT(deepest_wrap, 0.54 - 0.5 * h);
+    EXPECT_NEAR(vol[0] / (ball(0.54) - ball(0.5)), 1.0, 0.03);
+    // The wrapper's outer surface sits about 0.07 h inside r = 0.69: the
+    // re-distanced field overestimates distances by about 1 % (0.1514 at
+    // 0.15 from the shell; first-order fast marching), 2 % of this volume.
+    EXPECT_NEAR(vol[1] / (ball(0.69) - ball(0.54)), 1.0, 0.03);
+    // the hollow is a hole: every boundary face inside r = 0.52 is the shell's
+    int inner_faces = 0, inner_wrap_faces = 0;
+    for (const BoundaryTriangle& b : m.boundary) {
+        Vec3 c = (m.positions[b.v[0]] + m.positions[b.v[1]] + m.positions[b.v[2]]) * (1.0 / 3);
+        if (length(c) < 0.52) {
+            ++inner_faces;
+            if (m.tet_material[b.tet] == 1) ++inner_wrap_faces;
+        }
+    }
+    EXPECT_GT(inner_faces, 1000);
+    EXPECT_EQ(inner_wrap_faces, 0);
+    // Without the cavity rule the wrapper lines the hollow.
+    const TetModel lined = mesh_wrapped_shell(false, &h);
+    double lining = 0;
+    for (int32_t t = 0; t < lined.num_tets(); ++t) {
+        const Tet& q = lined.tets[t];
+        Vec3 c = (lined.positions[q[0]] + lined.positions[q[1]] + lined.positions[q[2]] + lined.positions[q[3]]) * 0.25;
+        if (lined.tet_material[t] == 1 && length(c) < 0.5) lining += lined.tet_volume(t);
+    }
+    EXPECT_GT(lining, 0.1 * (ball(0.5) - ball(0.5 - 2 * h + 0.04)));
+}
+
 TEST(VolumeSurface, RejectsEmptyOrUnboundedInner) {
     EXPECT_THROW(make_volume_surface_field(Scene{}), RuntimeError);
     Scene s;
