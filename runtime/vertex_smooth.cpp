@@ -2,7 +2,13 @@
 // neighbors"). An interior vertex moves to the mean of its neighbours; a
 // vertex on one interface (or the outer boundary) to the mean of its
 // neighbours on that interface, projected back onto the original interface,
-// so it moves along it. Vertices where interfaces meet stay put.
+// so it moves along it. A vertex on a junction curve (two interfaces
+// meeting, e.g. a stripe plane across the outer boundary) moves along the
+// curve: onto points of its two curve edges, which lie in both interfaces;
+// where the second interface meets the first at a small angle the tets
+// between them keep slivers unless the junction vertices move too (the
+// demo candy's stripe planes grazing its outer surface at about 20
+// degrees). Corners (three or more interfaces) stay put.
 // If neither the full nor the half Laplacian step raises the minimum
 // quality of the tets around, a few steps of optimisation-based smoothing
 // follow (Freitag & Ollivier-Gooch 1997): move along the gradient of the
@@ -26,15 +32,37 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     std::vector<IFace> faces;
     interface_faces(v, faces);
     Label label = 0;
-    bool surface = false;
+    bool surface = false, curve = false;
     for (const IFace& f : faces) {
-        if (surface && f.label != label) return false;  // interfaces meet here
+        if (surface && f.label != label) curve = true;  // interfaces meet here
         label = f.label;
         surface = true;
     }
+    // on a curve: its two neighbours along it, the ends of the two edges
+    // whose interface faces carry more than one label (the outer boundary
+    // has one label per material inside it: a stripe plane meeting it makes
+    // three labels along one curve); more such edges: a corner
+    std::vector<int32_t> along;
+    if (curve) {
+        std::vector<std::pair<int32_t, Label>> ends;
+        for (const IFace& f : faces)
+            for (int32_t x : f.v)
+                if (x != v) ends.push_back({x, f.label});
+        std::sort(ends.begin(), ends.end());
+        for (std::size_t i = 0; i < ends.size();) {
+            std::size_t j = i + 1;
+            bool mixed = false;
+            for (; j < ends.size() && ends[j].first == ends[i].first; ++j) mixed = mixed || ends[j].second != ends[i].second;
+            if (mixed) along.push_back(ends[i].first);
+            i = j;
+        }
+        if (along.size() != 2) return false;
+    }
     // neighbours: along the interface, or all
     std::vector<int32_t> nb;
-    if (surface) {
+    if (curve) {
+        nb = along;
+    } else if (surface) {
         for (const IFace& f : faces)
             for (int32_t x : f.v)
                 if (x != v) nb.push_back(x);
@@ -85,7 +113,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
                 std::array<Vec3, 3> n{pos[f.v[0]], pos[f.v[1]], pos[f.v[2]]}, o = n;
                 for (int j = 0; j < 3; ++j)
                     if (f.v[j] == v) o[j] = old;
-                if (!new_face_ok(o, n, label)) return -1.0;
+                if (!new_face_ok(o, n, f.label)) return -1.0;
                 dv = std::min(dv, length(closest_on_triangle(old, n[0], n[1], n[2]).point - old));
             }
             if (dv > tol * h) return -1.0;
@@ -100,7 +128,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // other side's: the star's total is fixed unless v is on the outer
     // boundary, where there is only one material).
     Vec3 grad{0, 0, 0};
-    if (surface && preserve_volume()) {
+    if (surface && !curve && preserve_volume()) {
         const MaterialId m0 = mat[star(v)[0]];
         for (int32_t t : star(v)) {
             if (mat[t] != m0) continue;
@@ -119,17 +147,28 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         return true;
     };
 
-    // 1. Laplacian: full step, then half
     Vec3 best = old;
     double best_q = before;
-    for (int attempt = 0; attempt < 2 && best_q == before; ++attempt) {
+    // 0. on a curve: points of its two edges (on both interfaces as they are)
+    if (curve) {
+        // (fractions chosen on the demo and the almond candies: a finer set
+        // did no better; the greedy repair is sensitive to the first moves)
+        for (int32_t w : along)
+            for (double s : {0.4, 0.2, 0.1, 0.05}) {
+                const Vec3 p = old + (pos[w] - old) * s;
+                const double q = evaluate(p, best_q + kGain);
+                if (q > 0) best = p, best_q = q;
+            }
+    }
+    // 1. Laplacian: full step, then half
+    for (int attempt = 0; attempt < 2 && best_q == before && !curve; ++attempt) {
         Vec3 p;
         if (!place(attempt == 0 ? mean : (old + mean) * 0.5, p)) continue;
         double q = evaluate(p, before + kGain);
         if (q > 0) best = p, best_q = q;
     }
     // 2. optimisation-based: ascend the worst tet's quality
-    if (best_q == before) {
+    if (best_q == before && !curve) {
         Vec3 cur = old;
         double cur_q = before;
         Vec3 normal{0, 0, 0};

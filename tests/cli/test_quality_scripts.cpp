@@ -57,8 +57,10 @@ TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     EXPECT_TRUE(a.conforming);
     // repair is the default: without it stripe x layer junctions keep slivers
     EXPECT_LT(plain.min, 5.0);
-    // stripes x layers x the almond: junction tets keep the worst angles
-    EXPECT_GE(a.min, 10.0);
+    // stripes x layers x the almond: junction tets keep the worst angles,
+    // where a stripe plane meets the outer surface at about 20 degrees (a
+    // few tets at 11.7; 10.1 before junction vertices slid along their curves)
+    EXPECT_GE(a.min, 11.5);
     EXPECT_LE(a.max, 162.0);
 }
 
@@ -74,9 +76,9 @@ TEST(QualityScripts, WrappedAlmondCandyMeetsTheAngleGoals) {
     Angles a = angles_of(dir, "m.vtu");
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
-    // of 5 k bad tets one stays just over, where the y = 0.2 stripe boundary
-    // meets the outer layer (162.1 degrees)
-    EXPECT_LE(a.max, 162.5);
+    // (one tet stayed at 162.1 degrees, where the y = 0.2 stripe boundary
+    // meets the outer layer, before junction vertices slid along their curves)
+    EXPECT_LE(a.max, 162.0);
 }
 
 TEST(QualityScripts, LumpyCandyMeetsTheAngleGoals) {

@@ -458,6 +458,81 @@ TEST(SliverRepair, InterfaceSmoothingKeepsMaterialVolumes) {
     }
 }
 
+// A block of n^3 unit cubes, six Kuhn tets each (the paths from corner 000
+// to 111), material 0 below z = 1 and 1 above: the interface z = 1 meets
+// the outer boundary along four straight junction lines.
+TetModel kuhn_block(int n) {
+    TetModel m;
+    auto id = [n](int i, int j, int k) { return static_cast<int32_t>(i + (n + 1) * (j + (n + 1) * k)); };
+    for (int k = 0; k <= n; ++k)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) m.positions.push_back({double(i), double(j), double(k)});
+    const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                for (const auto& p : perms) {
+                    int c[3] = {i, j, k};
+                    Tet t;
+                    t[0] = id(c[0], c[1], c[2]);
+                    for (int s = 0; s < 3; ++s) {
+                        ++c[p[s]];
+                        t[s + 1] = id(c[0], c[1], c[2]);
+                    }
+                    if (signed_volume(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]) < 0)
+                        std::swap(t[2], t[3]);
+                    m.tets.push_back(t);
+                    m.tet_material.push_back(k < 1 ? 0 : 1);
+                }
+    m.materials = table({"below", "above"});
+    m.lattice_spacing = 1;
+    m.rebuild_adjacency();
+    return m;
+}
+
+// A vertex on a junction line (interface z = 1 meeting the boundary y = 0)
+// pushed along the line squeezes its tets; smoothing moves it back along
+// the line -- exactly on both planes, so no material volume changes --
+// where Laplacian smoothing would leave it (interfaces meet there).
+TEST(SliverRepair, JunctionVerticesSlideAlongTheirCurve) {
+    TetModel m = kuhn_block(3);
+    const int32_t v = 1 + 4 * (0 + 4 * 1);  // (1, 0, 1)
+    ASSERT_EQ(m.positions[v], (Vec3{1, 0, 1}));
+    m.positions[v].x = 1.8;
+    improve::MeshWork w(m, repair_options());
+    auto star_min = [&] {
+        double q = INFINITY;
+        for (int32_t t : w.star(v)) q = std::min(q, w.quality_at(t));
+        return q;
+    };
+    auto volumes = [&] {
+        std::vector<double> vol(2, 0.0);
+        for (std::size_t t = 0; t < w.tets.size(); ++t)
+            if (w.alive[t]) vol[w.mat[t]] += w.volume(w.tets[t]);
+        return vol;
+    };
+    std::vector<improve::Label> labels;
+    w.labels_of(v, labels);
+    ASSERT_GE(labels.size(), 2u);  // on the junction: the boundary below, above, and the interface
+    const double q0 = star_min();
+    const auto vol0 = volumes();
+    ImproveStats st;
+    ASSERT_TRUE(w.try_smooth(v, st));
+    EXPECT_EQ(w.pos[v].y, 0.0);
+    EXPECT_EQ(w.pos[v].z, 1.0);
+    EXPECT_LT(w.pos[v].x, 1.8);
+    EXPECT_GT(star_min(), q0);
+    const auto vol1 = volumes();
+    EXPECT_NEAR(vol1[0], vol0[0], 1e-12);
+    EXPECT_NEAR(vol1[1], vol0[1], 1e-12);
+    // the block's corner on the junction (boundaries x = 0, y = 0 and the
+    // interface) has nowhere to go
+    const int32_t corner = 0 + 4 * (0 + 4 * 1);
+    const Vec3 c0 = w.pos[corner];
+    w.try_smooth(corner, st);
+    EXPECT_EQ(w.pos[corner], c0);
+}
+
 // Thin layers of varying thickness (like the lumpy candy's frosting and
 // foil: levels of a field far from a distance) leave bad tets where
 // warping is refused, next to two interfaces at once. (The lumpy candy
