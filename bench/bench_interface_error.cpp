@@ -144,6 +144,38 @@ int main(int argc, char** argv) {
         }
         print(c, "vertices projected", "0 (outside)", spread(std::move(pouter), h));
         print(c, "vertices projected", "-skin", spread(std::move(pinner), h));
+        // Refined where the lattice is too coarse: sampled at 2c cells,
+        // meshed adaptively with interfaces coarsened to c cells' spacing
+        // wherever interpolation there is within 0.1 h (of c cells).
+        std::printf("|       | (uniform: %zu tets)\n", m.tets.size());
+        for (int fine : {2, 4}) {
+            SamplingOptions fso;
+            fso.resolution = c * fine;
+            SampledScene fs = sample_scene(scene, fso);
+            for (double acc : {0.1, 0.05}) {
+                LatticeOptions alo;
+                alo.progress = false;
+                alo.adaptive = true;
+                alo.adaptive_accuracy = acc * h;
+                TetModel a = mesh_lattice(fs, scene.materials, alo);
+                ImproveOptions aio = io;
+                aio.length_scale = fs.grid.h;
+                improve_mesh(a, aio);
+                std::vector<double> ao, ai;
+                for (const InterfaceSurface& is : a.interface_surfaces()) {
+                    const bool outside = is.b == kNoMaterial;
+                    const double level = outside ? 0.0 : -skin;
+                    for (const auto& t : is.mesh.triangles) {
+                        const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
+                        for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? ao : ai).push_back(std::fabs(field->eval(x) - level));
+                    }
+                }
+                char what[64];
+                std::snprintf(what, sizeof what, "adapt %dx, acc %.2gh: %zuk", fine, acc, a.tets.size() / 1000);
+                print(c, what, "0 (outside)", spread(std::move(ao), h));
+                print(c, what, "-skin", spread(std::move(ai), h));
+            }
+        }
     }
     std::printf("(distances |d(p) - level| / h; d = exact mesh distance; model samples: interface vertices and "
                 "triangle centroids)\n");
