@@ -32,6 +32,7 @@
 #include "runtime/huge_arena.h"
 #include "runtime/huge_pages.h"
 #include "runtime/lattice_warp.h"
+#include "runtime/procedural_features.h"
 #include "runtime/tet_cutting.h"
 
 namespace strata {
@@ -891,6 +892,21 @@ void Mesher::procedural_group(int tag) {
         if (in[v].load(std::memory_order_relaxed)) fmat[v] = F(position(v));
     });
     std::vector<std::atomic<uint8_t>>().swap(in);
+    {
+        // Features of F between two vertices of one material are lost to
+        // the cuts below: find them (reading F only) so the caller can say.
+        const auto t0 = std::chrono::steady_clock::now();
+        const HiddenFeatures hf =
+            find_hidden_features(chunks_, tag, fmat.data(), [&](int32_t v) { return position(v); }, F);
+        ProceduralFeatureStats ps;
+        ps.origin = range_by_tag_[tag]->origin;
+        ps.function = sub.procedural_name;
+        ps.edges = hf.edges, ps.edges_checked = hf.edges_checked, ps.edges_hidden = hf.edges_hidden;
+        ps.longest_edge = hf.longest_edge, ps.finer = hf.finer;
+        ps.width = hf.width, ps.where = hf.where, ps.outer = hf.outer, ps.hidden = hf.hidden;
+        ps.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        st_.procedural_features.push_back(ps);
+    }
     std::vector<int32_t> present;
     for (int32_t m : fmat)
         if (m != kNonF) present.push_back(m);

@@ -8,6 +8,8 @@
 // range at the tet gives one; tets no volume claims are air and dropped.
 #pragma once
 #include <cstddef>
+#include <string>
+#include <vector>
 
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_model.h"
@@ -88,6 +90,25 @@ struct LatticeOptions {
     bool progress = true;
 };
 
+// What the mesher found of a procedural range's material function that the
+// lattice cannot show (runtime/procedural_features.h): features thinner
+// than the edges, lying between two vertices the function gives the same
+// material, are lost there.
+struct ProceduralFeatureStats {
+    int origin = -1;                   // LayerRange::origin of the range (the layer it came from)
+    std::string function;              // Substance::procedural_name
+    std::size_t edges = 0;             // edges of the range's tets
+    std::size_t edges_checked = 0;     // ... whose two ends the function gives one material
+    std::size_t edges_hidden = 0;      // ... of those, with another material between them
+    double longest_edge = 0;           // of the range's edges: features at least this wide are never lost
+    double finer = 0;                  // max over hidden edges of length / chord: a lattice this much finer shows them
+    double width = 0;                  // narrowest hidden feature's chord along its edge (0: none)
+    Vec3 where{};                      // its midpoint
+    MaterialId outer = kNoMaterial;    // the material at the edge's ends
+    MaterialId hidden = kNoMaterial;   // the material between them
+    double seconds = 0;                // detection time
+};
+
 struct LatticeStats {
     std::size_t lattice_tets = 0;     // background tets: five (Bcc: 12) per non-air cell, or the adaptive lattice's
     std::size_t levels_cut = 0;       // level passes run
@@ -97,6 +118,7 @@ struct LatticeStats {
     std::size_t warp_refused_pinch = 0, warp_refused_inversion = 0, warp_refused_incomplete = 0;
     std::size_t warp_refused_other_level = 0;
     std::size_t peak_tets = 0;        // before dropping air
+    std::vector<ProceduralFeatureStats> procedural_features;  // one per procedural range meshed
     double seconds = 0;
 };
 

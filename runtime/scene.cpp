@@ -31,7 +31,7 @@ std::vector<LayerRange> LayeredVolume::ranges() const {
     for (const LayerSpec& s : interior) {
         check_thickness(*this, s, "interior");
         double lo = s.fill ? -inf : depth - s.thickness;
-        if (lo < depth) in.push_back({lo, depth, s.substance, s.accuracy});
+        if (lo < depth) in.push_back({lo, depth, s.substance, s.accuracy, s.origin});
         depth = lo;
         if (s.fill) break;
     }
@@ -40,7 +40,7 @@ std::vector<LayerRange> LayeredVolume::ranges() const {
         check_thickness(*this, s, "exterior");
         // fill on an exterior layer: the rest of the outside.
         double hi = s.fill ? inf : height + s.thickness;
-        if (hi > height) out.push_back({height, hi, s.substance, s.accuracy});
+        if (hi > height) out.push_back({height, hi, s.substance, s.accuracy, s.origin});
         height = hi;
         if (s.fill) break;
     }

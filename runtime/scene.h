@@ -47,6 +47,7 @@ struct LayerRange {
     double lo, hi;  // field values, lo < hi; may be +-inf
     Substance substance;
     double accuracy = -1;  // from LayerSpec
+    int origin = -1;       // from LayerSpec: the caller's tag for messages about the layer
 };
 
 struct LayeredVolume {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "lang/builtins.h"
@@ -64,6 +65,7 @@ private:
     std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h);
     void warn_thin_layers(const Scene& scene, double h);
+    void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h);
 
     const lang::Program& program_;
     const RunOptions& options_;
@@ -73,6 +75,7 @@ private:
     NativeBinder native_;
     std::vector<lang::SourceRange> layer_ranges_;  // by LayerSpec::origin
     std::vector<char> layer_warned_;
+    std::set<int> features_warned_;  // layers (origins) warned of lost procedural features
     std::map<const Node*, std::vector<LayeredVolume>> volume_cache_;
     std::map<const Node*, TetModel> model_cache_;
 };
@@ -117,6 +120,46 @@ void Realizer::warn_thin_layers(const Scene& scene, double h) {
                               l.thickness, l.thickness / h, h, std::ceil(kEnough * h / l.thickness), l.thickness / kEnough);
                 diags_.warning(layer_ranges_[l.origin], msg);
             }
+    }
+}
+
+// A procedural layer whose function has features thinner than the lattice
+// edges loses them wherever they fall between two vertices of one material
+// (runtime/procedural_features.h): silent data loss, so say so at the layer
+// when it happens on more than a few edges (a curved boundary grazing an
+// edge here and there is no such feature), with what would resolve it: an
+// edge spanning a feature is longer than the feature's chord along it, so a
+// lattice finer by more than the largest ratio of a hidden edge's length to
+// its chord shows every feature found (1/N of the spacing: h / finer).
+void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h) {
+    constexpr double kFraction = 0.005;  // of the layer's edges; see docs/language.md
+    auto name = [&](MaterialId m) {
+        return m >= 0 && m < materials.size() ? materials[m].name : std::string("nothing");
+    };
+    for (const ProceduralFeatureStats& f : stats.procedural_features) {
+        if (options_.verbosity > 1)
+            report_note("strata: material function " + f.function + ": " + std::to_string(f.edges_hidden) + " of " +
+                        std::to_string(f.edges) + " edges hide a feature (" + std::to_string(f.edges_checked) +
+                        " checked), " + std::to_string(f.seconds) + " s");
+        if (f.origin < 0 || f.origin >= static_cast<int>(layer_ranges_.size()) || f.edges == 0 || !(f.width > 0) ||
+            !(static_cast<double>(f.edges_hidden) > kFraction * static_cast<double>(f.edges)) ||
+            !features_warned_.insert(f.origin).second)
+            continue;
+        const double pct = 100.0 * static_cast<double>(f.edges_hidden) / static_cast<double>(f.edges);
+        // (the chords are bisected to 2^-20 of an edge: a ratio a hair over
+        // an integer is that integer)
+        const double finer = std::max(f.finer, 1.0);
+        char msg[700];
+        std::snprintf(msg, sizeof msg,
+                      "the material function %s gives %s in features about %.2g wide, %s h = %.3g (e.g. at (%.3g, "
+                      "%.3g, %.3g)): on %.*f %% of the lattice edges in this layer it lies between two samples of %s "
+                      "and is lost there; a resolution about %.0f times finer (h <= %.3g) would resolve it, with "
+                      "`mesher = adaptive` to keep the tet count down",
+                      f.function.c_str(), name(f.hidden).c_str(), f.width,
+                      f.width < h ? "thinner than the lattice spacing" : "narrower than the lattice edges at spacing",
+                      h, f.where.x, f.where.y, f.where.z, pct < 10 ? 1 : 0, pct, name(f.outer).c_str(),
+                      std::ceil(finer - 1e-3), h / finer);
+        diags_.warning(layer_ranges_[f.origin], msg);
     }
 }
 
@@ -299,6 +342,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         if (options_.lattice == "bcc") lattice.kind = LatticeKind::Bcc;
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
+        warn_hidden_features(stats, scene.materials, sampled.grid.h);
         finish_mesh(model, node, name, sampled.grid.h);
         if (options_.verbosity > 1)
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
