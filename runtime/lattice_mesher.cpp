@@ -902,8 +902,9 @@ void Mesher::procedural_group(int tag) {
         ps.origin = range_by_tag_[tag]->origin;
         ps.function = sub.procedural_name;
         ps.edges = hf.edges, ps.edges_checked = hf.edges_checked, ps.edges_hidden = hf.edges_hidden;
-        ps.longest_edge = hf.longest_edge, ps.finer = hf.finer;
-        ps.width = hf.width, ps.where = hf.where, ps.outer = hf.outer, ps.hidden = hf.hidden;
+        ps.longest_edge = hf.longest_edge, ps.narrowest = hf.narrowest;
+        ps.outer = hf.outer, ps.hidden = hf.hidden, ps.pair_edges = hf.pair_edges;
+        ps.width = hf.width, ps.where = hf.where, ps.finer = hf.finer;
         ps.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         st_.procedural_features.push_back(ps);
     }

@@ -101,11 +101,15 @@ struct ProceduralFeatureStats {
     std::size_t edges_checked = 0;     // ... whose two ends the function gives one material
     std::size_t edges_hidden = 0;      // ... of those, with another material between them
     double longest_edge = 0;           // of the range's edges: features at least this wide are never lost
-    double finer = 0;                  // max over hidden edges of length / chord: a lattice this much finer shows them
-    double width = 0;                  // narrowest hidden feature's chord along its edge (0: none)
-    Vec3 where{};                      // its midpoint
-    MaterialId outer = kNoMaterial;    // the material at the edge's ends
+    double narrowest = 0;              // the narrowest hidden chord of all (0: none)
+    // The feature lost on the most edges (procedural_features.h: robust
+    // figures, as corner-clipping chords are short at any resolution):
+    MaterialId outer = kNoMaterial;    // the material at the edges' ends
     MaterialId hidden = kNoMaterial;   // the material between them
+    std::size_t pair_edges = 0;        // edges hiding it
+    double width = 0;                  // its width (a low quantile of its chords)
+    Vec3 where{};                      // an example: that chord's midpoint
+    double finer = 0;                  // how much finer a lattice shows it (a high quantile of length / chord)
     double seconds = 0;                // detection time
 };
 

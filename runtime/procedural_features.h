@@ -8,8 +8,17 @@
 // ends F gives one material, it evaluates F at a few interior points; where
 // one gives another material, bisection from that point towards each end
 // locates the feature's chord along the edge. It only reads F (the model is
-// not changed) and reports the narrowest chord, which bounds the feature's
-// width from above (it equals it on an edge crossing the feature square on).
+// not changed).
+//
+// A chord bounds the feature's width from above (it equals it on an edge
+// crossing the feature square on), but an edge clipping a feature's corner
+// has a chord as short as it likes, at any resolution. So besides the
+// narrowest chord, the summary describes the feature lost most often (the
+// (outer, hidden) pair of materials on the most edges) by robust figures:
+// its width is a low quantile of its chords, and the refinement that would
+// show it a high quantile of edge length / chord (an edge spanning a feature
+// is longer than the chord, so a lattice finer by more than that ratio puts
+// a vertex in it on that edge).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -28,6 +37,10 @@ struct HiddenFeatureOptions {
     int samples = 3;
     // Bisection steps locating each end of a hidden feature's chord.
     int bisection_steps = 20;
+    // Quantiles (nearest rank) over the dominant pair's hidden edges: of the
+    // chords for its width, of length / chord for the refinement.
+    double width_quantile = 0.1;
+    double finer_quantile = 0.9;
 };
 
 struct HiddenFeatures {
@@ -35,16 +48,15 @@ struct HiddenFeatures {
     std::size_t edges_checked = 0;  // ... whose ends F gives one material
     std::size_t edges_hidden = 0;   // ... with another material at an interior point
     double longest_edge = 0;        // of the range's edges
-    // The largest ratio of a hidden edge's length to its narrowest chord:
-    // the lattice, N times finer, would show every feature found only if
-    // N > finer (an edge spanning a feature is longer than its chord).
-    double finer = 0;
-    // The narrowest hidden chord (ties: the smallest edge key), if any.
-    double width = 0;
-    Vec3 where{};                    // the chord's midpoint
-    uint64_t edge = 0;               // its edge's key (detail::edge_key)
-    MaterialId outer = kNoMaterial;  // F at the edge's ends
-    MaterialId hidden = kNoMaterial; // F inside the chord
+    // The narrowest hidden chord of all (ties: the smallest edge key); 0: none.
+    double narrowest = 0;
+    // The feature lost on the most edges (ties: the smaller pair), if any:
+    MaterialId outer = kNoMaterial;   // F at the edges' ends
+    MaterialId hidden = kNoMaterial;  // F inside the chords
+    std::size_t pair_edges = 0;       // edges hiding it
+    double width = 0;                 // the width_quantile of its chords
+    Vec3 where{};                     // the midpoint of that chord
+    double finer = 0;                 // the finer_quantile of edge length / chord
 };
 
 // Scans the edges of the tets of `chunks` tagged `tag`. vertex_material[v]

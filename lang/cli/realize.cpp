@@ -126,11 +126,12 @@ void Realizer::warn_thin_layers(const Scene& scene, double h) {
 // A procedural layer whose function has features thinner than the lattice
 // edges loses them wherever they fall between two vertices of one material
 // (runtime/procedural_features.h): silent data loss, so say so at the layer
-// when it happens on more than a few edges (a curved boundary grazing an
-// edge here and there is no such feature), with what would resolve it: an
-// edge spanning a feature is longer than the feature's chord along it, so a
-// lattice finer by more than the largest ratio of a hidden edge's length to
-// its chord shows every feature found (1/N of the spacing: h / finer).
+// when the feature lost most often is lost on more than a few of its edges
+// (a curved boundary grazing an edge here and there is no such feature),
+// with what would resolve it: an edge spanning a feature is longer than the
+// feature's chord along it, so a lattice finer than the ratio of a hidden
+// edge's length to its chord shows the feature on it (ProceduralFeatureStats::
+// finer: that ratio on most of the hidden edges).
 void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h) {
     constexpr double kFraction = 0.005;  // of the layer's edges; see docs/language.md
     auto name = [&](MaterialId m) {
@@ -140,12 +141,13 @@ void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTab
         if (options_.verbosity > 1)
             report_note("strata: material function " + f.function + ": " + std::to_string(f.edges_hidden) + " of " +
                         std::to_string(f.edges) + " edges hide a feature (" + std::to_string(f.edges_checked) +
-                        " checked), " + std::to_string(f.seconds) + " s");
+                        " checked, " + std::to_string(f.pair_edges) + " the commonest), narrowest chord " +
+                        std::to_string(f.narrowest) + ", " + std::to_string(f.seconds) + " s");
         if (f.origin < 0 || f.origin >= static_cast<int>(layer_ranges_.size()) || f.edges == 0 || !(f.width > 0) ||
-            !(static_cast<double>(f.edges_hidden) > kFraction * static_cast<double>(f.edges)) ||
+            !(static_cast<double>(f.pair_edges) > kFraction * static_cast<double>(f.edges)) ||
             !features_warned_.insert(f.origin).second)
             continue;
-        const double pct = 100.0 * static_cast<double>(f.edges_hidden) / static_cast<double>(f.edges);
+        const double pct = 100.0 * static_cast<double>(f.pair_edges) / static_cast<double>(f.edges);
         // (the chords are bisected to 2^-20 of an edge: a ratio a hair over
         // an integer is that integer)
         const double finer = std::max(f.finer, 1.0);

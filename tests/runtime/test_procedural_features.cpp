@@ -88,8 +88,22 @@ TEST(ProceduralFeatures, SlabsThinnerThanTheSpacingAreFoundWithTheirWidth) {
     // (to the bisection's 2^-20 of an edge)
     const double expect = narrowest_chord(w);
     EXPECT_GT(expect, w);
+    EXPECT_GE(f.narrowest, expect - 1e-5 * h);
+    EXPECT_LE(f.narrowest, expect + 1e-5 * h);
+    // and so is the feature's width (a low quantile of its chords): plane
+    // slabs have no corners to clip
+    EXPECT_EQ(f.pair_edges, f.edges_hidden);
     EXPECT_GE(f.width, expect - 1e-5 * h);
     EXPECT_LE(f.width, expect + 1e-5 * h);
+    // an edge hiding a slab is longer than its chord, and its length /
+    // chord is its extent across the slabs over w: at most that of the
+    // boundary faces' diagonals, (n_x + n_y) h; the x edges (h n_x) are
+    // far more numerous, and no other interior edge reaches across as far,
+    // so the high quantile is theirs
+    const Vec3 nn = slab_normal();
+    EXPECT_GT(f.finer, 1.0);
+    EXPECT_LE(f.finer, (nn.x + nn.y) * h / w * (1 + 1e-5));
+    EXPECT_NEAR(f.finer, nn.x * h / w, 1e-4 * nn.x * h / w);
     // the chord's midpoint lies inside a slab
     const Vec3 n = slab_normal();
     const double u = (dot(n, f.where) - 0.013) / (2.7 * h);
@@ -113,6 +127,8 @@ TEST(ProceduralFeatures, SlabsWiderThanTheLongestEdgeAreNeverHidden) {
         EXPECT_EQ(f.edges_hidden, 0u) << "w = " << w / h << " h, at (" << f.where.x << ", " << f.where.y << ", "
                                       << f.where.z << ")";
         EXPECT_EQ(f.width, 0.0);
+        EXPECT_EQ(f.narrowest, 0.0);
+        EXPECT_EQ(f.pair_edges, 0u);
     }
 }
 
@@ -128,6 +144,9 @@ TEST(ProceduralFeatures, SameResultForAnyThreadCount) {
     EXPECT_EQ(a.outer, b.outer);
     EXPECT_EQ(a.hidden, b.hidden);
     EXPECT_EQ(a.longest_edge, b.longest_edge);
+    EXPECT_EQ(a.narrowest, b.narrowest);
+    EXPECT_EQ(a.pair_edges, b.pair_edges);
+    EXPECT_EQ(a.finer, b.finer);
 }
 
 }  // namespace
