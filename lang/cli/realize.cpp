@@ -148,8 +148,6 @@ void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTab
             !features_warned_.insert(f.origin).second)
             continue;
         const double pct = 100.0 * static_cast<double>(f.pair_edges) / static_cast<double>(f.edges);
-        // (the chords are bisected to 2^-20 of an edge: a ratio a hair over
-        // an integer is that integer)
         const double finer = std::max(f.finer, 1.0);
         char msg[700];
         std::snprintf(msg, sizeof msg,
@@ -160,6 +158,7 @@ void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTab
                       f.function.c_str(), name(f.hidden).c_str(), f.width,
                       f.width < h ? "thinner than the lattice spacing" : "narrower than the lattice edges at spacing",
                       h, f.where.x, f.where.y, f.where.z, pct < 10 ? 1 : 0, pct, name(f.outer).c_str(),
+                      // (chords are bisected to 2^-20 of an edge: a ratio a hair over an integer is that integer)
                       std::ceil(finer - 1e-3), h / finer);
         diags_.warning(layer_ranges_[f.origin], msg);
     }
