@@ -15,6 +15,7 @@
 #include "runtime/closest_point_transform.h"
 #include "runtime/mesh_distance.h"
 #include "runtime/mesh_io.h"
+#include "runtime/nearest_reach.h"
 #include "runtime/point_triangle.h"
 #include "runtime/progress.h"
 #include "runtime/winding_number.h"
@@ -132,6 +133,20 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
     local_signs_ = winding_ && defects_.nonmanifold_edges == 0 && defects_.nonmanifold_vertices == 0 &&
                    defects_.inconsistent_edges == 0 && defects_.degenerate_faces == 0 &&
                    defects_.self_intersecting_pairs == 0;
+    // On a closed, consistently oriented surface, how far beside each
+    // triangle its Voronoi region reaches: the rasteriser searches that far
+    // instead of the whole band (a third of the vertices on the armadillo).
+    if (!winding_) {
+        tri_reach_ = nearest_lateral_reach(mesh_, topo, face_normal_);
+        tri_inward_.resize(nt);
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int e = 0; e < 3; ++e) {
+                const auto& tri = mesh_.triangles[t];
+                tri_inward_[t][e] = dot(face_normal_[t], face_normal_[t]) > 0.5
+                                        ? normalize(cross(face_normal_[t], mesh_.vertices[tri[(e + 1) % 3]] - mesh_.vertices[tri[e]]))
+                                        : Vec3{0, 0, 0};
+            }
+    }
     // Each triangle's bounding ball, and the triangles along a Morton curve
     // of their centres (for sample()'s patches).
     tri_centre_.resize(nt);
@@ -324,14 +339,20 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
         tbb::parallel_for(0, nslab, [&](int sl) {
             const double w2 = width * width;
             // The exact test of triangle t at vertex p (row index `at`).
-            auto visit = [&](int t, const Vec3& p, std::size_t at, bool own_ball) {
+            // in_patch: p was not clipped to t's own region (nearest_reach.h)
+            auto visit = [&](int t, const Vec3& p, std::size_t at, bool in_patch) {
                 float& slot = out[at];
-                if (own_ball) {
+                {
                     const double held = std::fabs(slot) * kTieMargin + tri_radius_[t];
                     const Vec3 pc = p - tri_centre_[t];
                     if (dot(pc, pc) > held * held) return;
                 }
                 const auto& tri = mesh_.triangles[t];
+                if (in_patch && !tri_reach_.empty()) {
+                    const double beside = width * tri_reach_[t] + 1e-9 * h;
+                    for (int e = 0; e < 3; ++e)
+                        if (dot(p - mesh_.vertices[tri[e]], tri_inward_[t][e]) < -beside) return;
+                }
                 const ClosestOnTriangle c =
                     closest_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
                 const Vec3 d = p - c.point;
@@ -364,6 +385,8 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                 if (planar_reject)
                     for (int e = 0; e < 3; ++e) m[e] = normalize(cross(fn, *corner[(e + 1) % 3] - *corner[e]));
                 const double reach = P.radius + width;
+                // how far beside the triangle (in its plane) it can be the nearest
+                const double beside = tri_reach_.empty() ? width : width * tri_reach_[t0] + 1e-9 * h;
                 for (int k = k0; k <= k1; ++k)
                     for (int j = r[2]; j <= r[3]; ++j) {
                         const std::size_t row = grid.index(0, j, k);
@@ -385,7 +408,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                         if (planar_reject) {
                             clip(fn.x * h, dot(p0 - *corner[0], fn), -width, width);
                             for (int e = 0; e < 3 && ia <= ib; ++e)
-                                clip(m[e].x * h, dot(p0 - *corner[e], m[e]), -width, 1e300);
+                                clip(m[e].x * h, dot(p0 - *corner[e], m[e]), -beside, 1e300);
                         } else {
                             // (x - cx)^2 <= reach^2 - (y - cy)^2 - (z - cz)^2
                             const double dy = p0.y - P.centre.y, dz = p0.z - P.centre.z;
@@ -399,7 +422,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                             const Vec3 p = grid.point(i, j, k);
                             const std::size_t at = row + i;
                             if (P.count == 1) {
-                                visit(t0, p, at, true);
+                                visit(t0, p, at, !planar_reject);
                                 continue;
                             }
                             const double held = std::fabs(out[at]) * kTieMargin + P.radius;

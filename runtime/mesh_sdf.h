@@ -82,6 +82,11 @@ private:
     std::vector<Box> cap_boxes_;                     // where holes' virtual caps may lie
     std::vector<Vec3> tri_centre_;                   // bounding ball of each triangle
     std::vector<double> tri_radius_;
+    // Per triangle: how far beside it (a fraction of the band) a point can
+    // have it as its nearest triangle (runtime/nearest_reach.h); empty: all
+    // the way (winding-number meshes).
+    std::vector<double> tri_reach_;
+    std::vector<std::array<Vec3, 3>> tri_inward_;  // unit in-plane inward normal of each edge (with tri_reach_)
     double mean_radius_ = 1;
     std::vector<int> morton_;                        // triangles along a Morton curve of their centres
     std::unique_ptr<MeshDistance> distance_;
