@@ -332,7 +332,6 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
     // patches change no value), and beyond the band the distance is carried
     // outward as closest points from it (runtime/closest_point_transform.h).
     // (Left uninitialised: only entries the band writes are read.)
-    const bool extend = band > width;
     std::unique_ptr<std::int32_t[]> nearest_triangle(new std::int32_t[n]);
     {
         Progress progress("distance to " + name_, static_cast<std::size_t>(nslab));
