@@ -136,17 +136,7 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
     // On a closed, consistently oriented surface, how far beside each
     // triangle its Voronoi region reaches: the rasteriser searches that far
     // instead of the whole band (a third of the vertices on the armadillo).
-    if (!winding_) {
-        tri_reach_ = nearest_lateral_reach(mesh_, topo, face_normal_);
-        tri_inward_.resize(nt);
-        for (std::size_t t = 0; t < nt; ++t)
-            for (int e = 0; e < 3; ++e) {
-                const auto& tri = mesh_.triangles[t];
-                tri_inward_[t][e] = dot(face_normal_[t], face_normal_[t]) > 0.5
-                                        ? normalize(cross(face_normal_[t], mesh_.vertices[tri[(e + 1) % 3]] - mesh_.vertices[tri[e]]))
-                                        : Vec3{0, 0, 0};
-            }
-    }
+    if (!winding_) tri_reach_ = nearest_lateral_reach(mesh_, topo, face_normal_);
     // Each triangle's bounding ball, and the triangles along a Morton curve
     // of their centres (for sample()'s patches).
     tri_centre_.resize(nt);
@@ -341,17 +331,20 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
             // in_patch: p was not clipped to t's own region (nearest_reach.h)
             auto visit = [&](int t, const Vec3& p, std::size_t at, bool in_patch) {
                 float& slot = out[at];
+                const Vec3 pc = p - tri_centre_[t];
+                const double pc2 = dot(pc, pc);
                 {
                     const double held = std::fabs(slot) * kTieMargin + tri_radius_[t];
-                    const Vec3 pc = p - tri_centre_[t];
-                    if (dot(pc, pc) > held * held) return;
+                    if (pc2 > held * held) return;
+                }
+                if (in_patch && !tri_reach_.empty()) {
+                    // beside the triangle's ball, in its plane, farther than
+                    // its Voronoi region reaches (one dot product: the
+                    // prism of the planar raster costs as much as it saves)
+                    const double a = dot(pc, face_normal_[t]), beside = tri_radius_[t] + width * tri_reach_[t] + 1e-9 * h;
+                    if (pc2 - a * a > beside * beside) return;
                 }
                 const auto& tri = mesh_.triangles[t];
-                if (in_patch && !tri_reach_.empty()) {
-                    const double beside = width * tri_reach_[t] + 1e-9 * h;
-                    for (int e = 0; e < 3; ++e)
-                        if (dot(p - mesh_.vertices[tri[e]], tri_inward_[t][e]) < -beside) return;
-                }
                 const ClosestOnTriangle c =
                     closest_on_triangle(p, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
                 const Vec3 d = p - c.point;
@@ -386,15 +379,26 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                 const double reach = P.radius + width;
                 // how far beside the triangle (in its plane) it can be the nearest
                 const double beside = tri_reach_.empty() ? width : width * tri_reach_[t0] + 1e-9 * h;
-                for (int k = k0; k <= k1; ++k)
-                    for (int j = r[2]; j <= r[3]; ++j) {
+                const double inv_h = 1.0 / h;
+                for (int k = k0; k <= k1; ++k) {
+                    // the ball's rows in this plane (all rows for a planar triangle)
+                    int j0 = r[2], j1 = r[3];
+                    if (!planar_reject) {
+                        const double dz = grid.origin.z + k * h - P.centre.z, room = reach * reach - dz * dz;
+                        if (room < 0) continue;
+                        const double half = std::sqrt(room), cy = (P.centre.y - grid.origin.y) * inv_h;
+                        j0 = std::max(j0, static_cast<int>(std::ceil(cy - half * inv_h - 1e-9)));
+                        j1 = std::min(j1, static_cast<int>(std::floor(cy + half * inv_h + 1e-9)));
+                    }
+                    for (int j = j0; j <= j1; ++j) {
                         const std::size_t row = grid.index(0, j, k);
                         int ia = r[0], ib = r[1];
                         const Vec3 p0 = grid.point(0, j, k);
                         // Clip [ia, ib] to { i : lo <= slope * i + offset <= hi }.
                         auto clip = [&](double slope, double offset, double lo, double hi) {
                             if (std::fabs(slope) > 1e-12 * h) {
-                                double a = (lo - offset) / slope, b = (hi - offset) / slope;
+                                const double inv = 1.0 / slope;
+                                double a = (lo - offset) * inv, b = (hi - offset) * inv;
                                 if (a > b) std::swap(a, b);
                                 a = std::clamp(a, -1e9, 1e9);
                                 b = std::clamp(b, -1e9, 1e9);
@@ -430,6 +434,7 @@ void MeshField::sample(const Grid& grid, double band, std::vector<float>& out) c
                             for (int q = P.first; q < P.first + P.count; ++q) visit(morton_[q], p, at, true);
                         }
                     }
+                }
             }
             progress.advance();
         });

@@ -86,7 +86,6 @@ private:
     // have it as its nearest triangle (runtime/nearest_reach.h); empty: all
     // the way (winding-number meshes).
     std::vector<double> tri_reach_;
-    std::vector<std::array<Vec3, 3>> tri_inward_;  // unit in-plane inward normal of each edge (with tri_reach_)
     double mean_radius_ = 1;
     std::vector<int> morton_;                        // triangles along a Morton curve of their centres
     std::unique_ptr<MeshDistance> distance_;
