@@ -31,20 +31,23 @@ std::vector<std::pair<double, double>> material_intervals(const LayeredVolume& v
     return out;
 }
 
-// Where every inner volume holds fixed (not procedural) materials on one interval
-// (-inf, hi], the union of the inner materials is exactly
-// {min_v (value_v - hi_v) <= 0}: that expression (the union's signed
+// Where every inner volume holds fixed (not procedural) materials, each
+// one's material and the cavities it encloses are {value_v <= hi_v}, hi_v
+// the top of its outermost material interval (its levels are nested), so
+// the inside of the outer surface is {min_v (value_v - hi_v) <= 0}, the
+// cavities included as they should be: that expression (the union's signed
 // distance where the inner fields are distances) lets the band start from
 // |phi| / |grad phi| rather than from the axis crossings alone, which
 // overestimate the distance to a curved surface (by 0.05 h on balls of
-// 9 h radius). Empty if some volume is not of that form.
+// 9 h radius; a wrapper of 0.15 around a hollow shell came out 1 % thin).
+// Empty if some volume has no finite top.
 void union_of_fixed_materials(const std::vector<std::vector<float>>& values,
                               const std::vector<std::vector<std::pair<double, double>>>& intervals,
                               std::vector<float>& phi) {
     std::vector<double> hi;
     for (const auto& iv : intervals) {
-        if (iv.size() != 1 || iv[0].first != -std::numeric_limits<double>::infinity()) return;
-        hi.push_back(iv[0].second);
+        if (iv.empty() || !std::isfinite(iv.back().second)) return;
+        hi.push_back(iv.back().second);
     }
     if (values.empty()) return;
     phi.assign(values[0].size(), std::numeric_limits<float>::infinity());

@@ -315,10 +315,9 @@ TEST(VolumeSurface, WrapperLeavesTheInnerVolumesCavitiesEmpty) {
     // no wrapper inside the shell's outer surface (0.54), up to the lattice's interpolation
     EXPECT_GT(deepest_wrap, 0.54 - 0.5 * h);
     EXPECT_NEAR(vol[0] / (ball(0.54) - ball(0.5)), 1.0, 0.03);
-    // The wrapper's outer surface sits about 0.07 h inside r = 0.69: the
-    // re-distanced field overestimates distances by about 1 % (0.1514 at
-    // 0.15 from the shell; first-order fast marching), 2 % of this volume.
-    EXPECT_NEAR(vol[1] / (ball(0.69) - ball(0.54)), 1.0, 0.03);
+    // (0.3 % measured; 2.1 % when the band started from the axis crossings
+    // alone, which overestimate distances to the curved shell)
+    EXPECT_NEAR(vol[1] / (ball(0.69) - ball(0.54)), 1.0, 0.01);
     // the hollow is a hole: every boundary face inside r = 0.52 is the shell's
     int inner_faces = 0, inner_wrap_faces = 0;
     for (const BoundaryTriangle& b : m.boundary) {
