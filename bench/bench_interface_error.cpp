@@ -73,6 +73,18 @@ int main(int argc, char** argv) {
     const Scene& scene = model.scene;
     const auto& field = model.field;
     const double skin = model.skin;
+    // |d - level| at the corners and centroids of the interface triangles,
+    // outer surface (level 0) and skin apart
+    auto errors = [&](const std::vector<InterfaceSurface>& surfaces, std::vector<double>& outer, std::vector<double>& inner) {
+        for (const InterfaceSurface& is : surfaces) {
+            const bool outside = is.b == kNoMaterial;
+            const double level = outside ? 0.0 : -skin;
+            for (const auto& t : is.mesh.triangles) {
+                const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
+                for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? outer : inner).push_back(std::fabs(field->eval(x) - level));
+            }
+        }
+    };
 
     std::printf("| cells | interface of           | level       |  samples |  mean  |  p50   |  p99   |  p99.9 |  max   |\n");
     std::printf("|-------|------------------------|-------------|----------|--------|--------|--------|--------|--------|\n");
@@ -110,14 +122,7 @@ int main(int argc, char** argv) {
         io.length_scale = h;
         improve_mesh(m, io);
         std::vector<double> outer, inner;
-        for (const InterfaceSurface& is : m.interface_surfaces()) {
-            const bool outside = is.b == kNoMaterial;
-            const double level = outside ? 0.0 : -skin;
-            for (const auto& t : is.mesh.triangles) {
-                const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
-                for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? outer : inner).push_back(std::fabs(field->eval(x) - level));
-            }
-        }
+        errors(m.interface_surfaces(), outer, inner);
         print(c, "model (bcc, repaired)", "0 (outside)", spread(std::move(outer), h));
         print(c, "model (bcc, repaired)", "-skin", spread(std::move(inner), h));
         // What moving the interface vertices onto the true level sets would
@@ -125,9 +130,9 @@ int main(int argc, char** argv) {
         // the chords of triangles on curved parts, the floor of any pass
         // that projects vertices.
         std::vector<double> pouter, pinner;
-        for (InterfaceSurface is : m.interface_surfaces()) {
-            const bool outside = is.b == kNoMaterial;
-            const double level = outside ? 0.0 : -skin, e = 1e-3 * h;
+        std::vector<InterfaceSurface> projected = m.interface_surfaces();
+        for (InterfaceSurface& is : projected) {
+            const double level = is.b == kNoMaterial ? 0.0 : -skin, e = 1e-3 * h;
             for (Vec3& x : is.mesh.positions)
                 for (int it = 0; it < 3; ++it) {
                     const Vec3 grad{(field->eval(x + Vec3{e, 0, 0}) - field->eval(x - Vec3{e, 0, 0})) / (2 * e),
@@ -137,11 +142,8 @@ int main(int argc, char** argv) {
                     if (!(g2 > 1e-6)) break;
                     x = x - grad * ((field->eval(x) - level) / g2);
                 }
-            for (const auto& t : is.mesh.triangles) {
-                const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
-                for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? pouter : pinner).push_back(std::fabs(field->eval(x) - level));
-            }
         }
+        errors(projected, pouter, pinner);
         print(c, "vertices projected", "0 (outside)", spread(std::move(pouter), h));
         print(c, "vertices projected", "-skin", spread(std::move(pinner), h));
         // Refined where the lattice is too coarse: sampled at 2c cells,
@@ -162,14 +164,7 @@ int main(int argc, char** argv) {
                 aio.length_scale = fs.grid.h;
                 improve_mesh(a, aio);
                 std::vector<double> ao, ai;
-                for (const InterfaceSurface& is : a.interface_surfaces()) {
-                    const bool outside = is.b == kNoMaterial;
-                    const double level = outside ? 0.0 : -skin;
-                    for (const auto& t : is.mesh.triangles) {
-                        const Vec3 &p = is.mesh.positions[t[0]], &q = is.mesh.positions[t[1]], &r = is.mesh.positions[t[2]];
-                        for (const Vec3& x : {p, (p + q + r) / 3.0}) (outside ? ao : ai).push_back(std::fabs(field->eval(x) - level));
-                    }
-                }
+                errors(a.interface_surfaces(), ao, ai);
                 char what[64];
                 std::snprintf(what, sizeof what, "adapt %dx, acc %.2gh: %zuk", fine, acc, a.tets.size() / 1000);
                 print(c, what, "0 (outside)", spread(std::move(ao), h));
