@@ -49,6 +49,23 @@ PlainAndRepaired run_plain_and_repaired(const fs::path& dir, const std::string& 
     return {angles_of(dir, "plain.vtu"), angles_of(dir, "repaired.vtu")};
 }
 
+// `strata run scripts/paper/NAME.vol -o m.vtu OPTIONS` in a fresh directory;
+// the model's angles read back (impossible ones if the run failed).
+struct PaperRun {
+    strata::test::RunResult run;
+    Angles angles;
+};
+
+PaperRun run_paper_script(const std::string& name, const std::string& options = "") {
+    auto dir = temp_dir("quality-" + name);
+    const fs::path script = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper" / (name + ".vol");
+    PaperRun out;
+    out.run = run_strata("run '" + script.string() + "' -o m.vtu " + options, dir);
+    EXPECT_EQ(out.run.exit_code, 0) << out.run.err;
+    if (out.run.exit_code == 0) out.angles = angles_of(dir, "m.vtu");
+    return out;
+}
+
 TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
@@ -69,11 +86,7 @@ TEST(QualityScripts, WrappedAlmondCandyMeetsTheAngleGoals) {
     // (from_volume_surface). The wrapper's first layer meets the inner
     // surfaces without a second cut, so nothing is left but junctions with
     // the stripes, and repair takes the model to the bounds.
-    auto dir = temp_dir("quality-almond2");
-    const fs::path paper = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper";
-    auto r = run_strata("run '" + (paper / "almond_candy_2.vol").string() + "' -o m.vtu -q", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    Angles a = angles_of(dir, "m.vtu");
+    const Angles a = run_paper_script("almond_candy_2", "-q").angles;
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
     // (one tet stayed at 162.1 degrees, where the y = 0.2 stripe boundary
@@ -88,12 +101,8 @@ TEST(QualityScripts, LumpyCandyMeetsTheAngleGoals) {
     // the candy's hollow (92 % of its inner surface) in films that kept 325
     // tets outside the bounds after repair (1.4 degrees); the wrapper now
     // leaves the inner volume's cavity empty.
-    auto dir = temp_dir("quality-lumpy");
-    const fs::path paper = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper";
-    auto r = run_strata("run '" + (paper / "lumpy_candy.vol").string() + "' -o m.vtu", dir);
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
-    Angles a = angles_of(dir, "m.vtu");
+    const auto [run, a] = run_paper_script("lumpy_candy");
+    EXPECT_EQ(run.err.find("stay outside"), std::string::npos) << run.err;
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
     EXPECT_LE(a.max, 162.0);

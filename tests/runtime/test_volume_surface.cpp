@@ -207,6 +207,17 @@ TEST(VolumeSurface, WrappingLayerAroundProtrudingInnerVolume) {
     EXPECT_NEAR(hits[0] * vol / n, ball(0.45), 4 * std::sqrt(ball(0.45) / n * vol));
 }
 
+// The lattice model of `scene` at `resolution` cells (h: its spacing).
+TetModel mesh_scene(const Scene& scene, int resolution, double* h = nullptr) {
+    SamplingOptions so;
+    so.resolution = resolution;
+    LatticeOptions lo;
+    lo.progress = false;
+    SampledScene sampled = sample_scene(scene, so);
+    if (h) *h = sampled.grid.h;
+    return mesh_lattice(sampled, scene.materials, lo);
+}
+
 // Figure 2c meshed: the balls, then a wrapper of 0.1 on their union's
 // surface. The wrapper's level 0 and the balls' surfaces come from different
 // samples; as two cuts they left slivers of air between them (thousands of
@@ -222,11 +233,7 @@ TetModel mesh_wrapped_balls(const TwoBalls& balls, bool wraps_inner) {
     scene.materials.add(Material{"a"});
     scene.materials.add(Material{"b"});
     scene.materials.add(Material{"wrap"});
-    SamplingOptions so;
-    so.resolution = 36;
-    LatticeOptions lo;
-    lo.progress = false;
-    return mesh_lattice(sample_scene(scene, so), scene.materials, lo);
+    return mesh_scene(scene, 36);
 }
 
 TEST(VolumeSurface, WrapperMeetsTheInnerVolumesWithoutAGap) {
@@ -289,13 +296,7 @@ TetModel mesh_wrapped_shell(bool skip_cavities, double* h_out) {
     scene.precedence.push_back(wrap);
     scene.materials.add(Material{"shell"});
     scene.materials.add(Material{"wrap"});
-    SamplingOptions so;
-    so.resolution = 36;
-    LatticeOptions lo;
-    lo.progress = false;
-    SampledScene sampled = sample_scene(scene, so);
-    *h_out = sampled.grid.h;
-    return mesh_lattice(sampled, scene.materials, lo);
+    return mesh_scene(scene, 36, h_out);
 }
 
 TEST(VolumeSurface, WrapperLeavesTheInnerVolumesCavitiesEmpty) {
