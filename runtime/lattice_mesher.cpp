@@ -711,7 +711,7 @@ void Mesher::cut_level(int w, double level) {
         if (c != 0 && opt_.skip_claimed)
             for (int u = 0; u < w && c != 0; ++u) {
                 double y = value(v, u);
-                // a volume w wraps claims everything inside its surface, cavities included
+                // a volume that w wraps claims everything inside its surface, cavities included
                 if (u >= first_wrapped(w) && y < vols_[u].envelope_top - vols_[u].eps) c = 0;
                 for (const auto& iv : vols_[u].claims)
                     if (y > iv.first + vols_[u].eps && y < iv.second - vols_[u].eps) c = 0;
@@ -896,15 +896,11 @@ void Mesher::procedural_group(int tag) {
         // Features of F between two vertices of one material are lost to
         // the cuts below: find them (reading F only) so the caller can say.
         const auto t0 = std::chrono::steady_clock::now();
-        const HiddenFeatures hf =
-            find_hidden_features(chunks_, tag, fmat.data(), [&](int32_t v) { return position(v); }, F);
         ProceduralFeatureStats ps;
+        static_cast<HiddenFeatures&>(ps) =
+            find_hidden_features(chunks_, tag, fmat.data(), [&](int32_t v) { return position(v); }, F);
         ps.origin = range_by_tag_[tag]->origin;
         ps.function = sub.procedural_name;
-        ps.edges = hf.edges, ps.edges_checked = hf.edges_checked, ps.edges_hidden = hf.edges_hidden;
-        ps.longest_edge = hf.longest_edge, ps.narrowest = hf.narrowest;
-        ps.outer = hf.outer, ps.hidden = hf.hidden, ps.pair_edges = hf.pair_edges;
-        ps.width = hf.width, ps.where = hf.where, ps.finer = hf.finer;
         ps.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         st_.procedural_features.push_back(ps);
     }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/hidden_features.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_model.h"
 
@@ -94,23 +95,10 @@ struct LatticeOptions {
 // lattice cannot show (runtime/procedural_features.h): features thinner
 // than the edges, lying between two vertices the function gives the same
 // material, are lost there.
-struct ProceduralFeatureStats {
-    int origin = -1;                   // LayerRange::origin of the range (the layer it came from)
-    std::string function;              // Substance::procedural_name
-    std::size_t edges = 0;             // edges of the range's tets
-    std::size_t edges_checked = 0;     // ... whose two ends the function gives one material
-    std::size_t edges_hidden = 0;      // ... of those, with another material between them
-    double longest_edge = 0;           // of the range's edges: features at least this wide are never lost
-    double narrowest = 0;              // the narrowest hidden chord of all (0: none)
-    // The feature lost on the most edges (procedural_features.h: robust
-    // figures, as corner-clipping chords are short at any resolution):
-    MaterialId outer = kNoMaterial;    // the material at the edges' ends
-    MaterialId hidden = kNoMaterial;   // the material between them
-    std::size_t pair_edges = 0;        // edges hiding it
-    double width = 0;                  // its width (a low quantile of its chords)
-    Vec3 where{};                      // an example: that chord's midpoint
-    double finer = 0;                  // how much finer a lattice shows it (a high quantile of length / chord)
-    double seconds = 0;                // detection time
+struct ProceduralFeatureStats : HiddenFeatures {
+    int origin = -1;       // LayerRange::origin of the range (the layer it came from)
+    std::string function;  // Substance::procedural_name
+    double seconds = 0;    // detection time
 };
 
 struct LatticeStats {

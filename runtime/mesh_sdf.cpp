@@ -135,7 +135,7 @@ MeshField::MeshField(TriangleMesh mesh, std::string name, const MeshFieldOptions
                    defects_.self_intersecting_pairs == 0;
     // On a closed, consistently oriented surface, how far beside each
     // triangle its Voronoi region reaches: the rasteriser searches that far
-    // instead of the whole band (a third of the vertices on the armadillo).
+    // instead of the whole band (on the armadillo 0.39 of it on average).
     if (!winding_) tri_reach_ = nearest_lateral_reach(mesh_, topo, face_normal_);
     // Each triangle's bounding ball, and the triangles along a Morton curve
     // of their centres (for sample()'s patches).

@@ -24,6 +24,7 @@
 #include <functional>
 #include <vector>
 
+#include "runtime/hidden_features.h"
 #include "runtime/material.h"
 #include "runtime/tet_cutting.h"
 #include "runtime/vec3.h"
@@ -41,22 +42,6 @@ struct HiddenFeatureOptions {
     // chords for its width, of length / chord for the refinement.
     double width_quantile = 0.1;
     double finer_quantile = 0.9;
-};
-
-struct HiddenFeatures {
-    std::size_t edges = 0;          // distinct edges of the range's tets
-    std::size_t edges_checked = 0;  // ... whose ends F gives one material
-    std::size_t edges_hidden = 0;   // ... with another material at an interior point
-    double longest_edge = 0;        // of the range's edges
-    // The narrowest hidden chord of all (ties: the smallest edge key); 0: none.
-    double narrowest = 0;
-    // The feature lost on the most edges (ties: the smaller pair), if any:
-    MaterialId outer = kNoMaterial;   // F at the edges' ends
-    MaterialId hidden = kNoMaterial;  // F inside the chords
-    std::size_t pair_edges = 0;       // edges hiding it
-    double width = 0;                 // the width_quantile of its chords
-    Vec3 where{};                     // the midpoint of that chord
-    double finer = 0;                 // the finer_quantile of edge length / chord
 };
 
 // Scans the edges of the tets of `chunks` tagged `tag`. vertex_material[v]
