@@ -105,14 +105,17 @@ struct ImproveOptions {
     int repair_max_actions_per_tet = 50;
     // A bad tet on which every action failed is tried again whenever its
     // surroundings change, at most this many times (1..255; 0 = no limit:
-    // until no bad tet can be improved). A limit bounds the cost where many
-    // bad tets cannot be repaired (junctions of procedural materials,
-    // velocity layers): on the lumpy candy (27 % bad) 8 halves the time and
-    // leaves ~20 % more bad tets, but even where repair succeeds a tet may
-    // need 20 tries while its neighbours are smoothed a little at a time.
-    int repair_max_tries_per_tet = 0;
-    // Unless that sets a limit: where more than this fraction of the tets
-    // is bad, each gets at most repair_crowded_tries tries. So many bad tets
+    // until no bad tet can be improved). A limit bounds the cost where bad
+    // tets cannot be repaired: two nearly coincident spheres in precedence
+    // (48 cells, 1.5 % bad junction tets) failed 95 times per bad tet, 41 s
+    // of retries when a neighbour moved a little; 16 takes 12 s and leaves
+    // as many (6427 against 6465 of 745 k), while the paper scripts, whose
+    // tets need a try or two (the demo: 13.6 k tries for 15 k bad tets),
+    // keep their angles and bad counts (the demo 5 tets more of 882 k;
+    // 4 leaves it 6 tets at 11.4 degrees instead of 3 at 11.7).
+    int repair_max_tries_per_tet = 16;
+    // And where more than this fraction of the tets is bad, each gets at
+    // most repair_crowded_tries tries. So many bad tets
     // mean features thinner than the lattice spacing (the urban tree's 0.01
     // mortar joints at h = 0.05: 6 % bad), most of which no local action
     // can mend; the limit keeps repair's time near linear there (46 s -> 21 s
