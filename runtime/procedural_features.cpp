@@ -9,7 +9,6 @@
 #include "runtime/procedural_features.h"
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,17 +31,7 @@ std::vector<uint64_t> range_edges(const std::vector<detail::TetChunk>& chunks, i
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());
     });
-    std::size_t total = 0;
-    for (const auto& l : local) total += l.size();
-    std::vector<uint64_t> keys;
-    keys.reserve(total);
-    for (auto& l : local) {
-        keys.insert(keys.end(), l.begin(), l.end());
-        std::vector<uint64_t>().swap(l);
-    }
-    tbb::parallel_sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    return keys;
+    return detail::merge_edge_keys(local);
 }
 
 // One edge hiding a feature.

@@ -1,6 +1,7 @@
 #include "runtime/tet_cutting.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 
@@ -23,15 +24,19 @@ std::vector<uint64_t> collect_crossing_edges(const std::vector<TetChunk>& chunks
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());
     });
+    return merge_edge_keys(local);
+}
+
+std::vector<uint64_t> merge_edge_keys(std::vector<std::vector<uint64_t>>& per_chunk) {
     std::size_t total = 0;
-    for (auto& l : local) total += l.size();
+    for (auto& l : per_chunk) total += l.size();
     std::vector<uint64_t> keys;
     keys.reserve(total);
-    for (auto& l : local) {
+    for (auto& l : per_chunk) {
         keys.insert(keys.end(), l.begin(), l.end());
         std::vector<uint64_t>().swap(l);
     }
-    std::sort(keys.begin(), keys.end());
+    tbb::parallel_sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     return keys;
 }

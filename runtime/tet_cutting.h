@@ -70,6 +70,10 @@ inline int piece_count(const Tet& t, const int8_t* cls) {
     }
 }
 
+// The sorted unique keys of per-chunk lists that are each sorted and unique
+// (emptied on the way): how edge gatherings over chunks end.
+std::vector<uint64_t> merge_edge_keys(std::vector<std::vector<uint64_t>>& per_chunk);
+
 // Sorted unique keys of the edges that cross (endpoint classes -1 and +1) in
 // tets that cross. Parallel over chunks, deterministic.
 std::vector<uint64_t> collect_crossing_edges(const std::vector<TetChunk>& chunks, const int8_t* cls);
