@@ -173,7 +173,7 @@ private:
     void warp_level(int w, double level);
     void count_warps(const detail::WarpStats& ws);
     template <class Locate>
-    void warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
+    void warp_procedural(int32_t tag, int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
                          std::vector<std::pair<int32_t, int32_t>>& pairs);
     bool keeps_levels(int32_t a, int32_t b, double t, int w, double level) const;
     bool edge_in_levels(int32_t v, const std::vector<std::array<int32_t, 2>>& others, int w, double level) const;
@@ -763,7 +763,7 @@ void Mesher::warp_level(int w, double level) {
 // LatticeOptions::warp of one move onto it and become boundary vertices
 // between m and the material beyond (fmat / pairs grow with them).
 template <class Locate>
-void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
+void Mesher::warp_procedural(int32_t tag, int32_t m, Locate&& locate, std::vector<int32_t>& fmat,
                              std::vector<std::pair<int32_t, int32_t>>& pairs) {
     std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
     std::vector<double> frac(keys.size());
@@ -793,6 +793,7 @@ void Mesher::warp_procedural(int32_t m, Locate&& locate, std::vector<int32_t>& f
         acc.slidable = [&](int32_t v) { return v < slidable_below_; };
         acc.edge_in_interfaces = [&](int32_t v, int32_t, const auto& others) { return edge_in_levels(v, others, -1, NAN); };
     }
+    acc.region_tag = tag;
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 
@@ -940,7 +941,7 @@ void Mesher::procedural_group(int tag) {
             *other_out = other;
             return a_is_m ? tm : 1.0 - tm;  // from a to b
         };
-        if (opt_.warp > 0) warp_procedural(m, locate, fmat, pairs);
+        if (opt_.warp > 0) warp_procedural(tag, m, locate, fmat, pairs);
         nv = num_vertices();
         std::vector<uint64_t> keys = detail::collect_crossing_edges(chunks_, cls_.data());
         std::vector<std::pair<int32_t, int32_t>> new_pairs(keys.size());

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numeric>
 #include <span>
+#include <tuple>
 #include <type_traits>
 
 #include "runtime/huge_pages.h"
@@ -118,6 +119,48 @@ private:
             others_.push_back(o);
         }
         return acc_.edge_in_interfaces(v, u, others_);
+    }
+
+    // The link the pinch tests look at: candidate c's whole link, or with
+    // a region (WarpAccess::region_tag) the link of its star's tets in the
+    // region only (a disk where c is on the region's boundary), compacted
+    // into `own`.
+    template <class I>
+    struct PinchLink {
+        std::vector<int32_t> verts;
+        std::vector<std::array<I, 3>> tris;
+        std::vector<int> map;
+    };
+    template <class I>
+    std::tuple<const int32_t*, int, const std::array<I, 3>*, int> pinch_link(int32_t c, PinchLink<I>& own) {
+        const int32_t* lverts = link_verts_.data() + link_at_[static_cast<std::size_t>(c)];
+        const int nl = link_n_[static_cast<std::size_t>(c)];
+        const std::array<I, 3>* ltris = tris<I>().data() + star_begin_[c];
+        const int nt = star_begin_[c + 1] - star_begin_[c];
+        if (acc_.region_tag == kAnyRegion) return {lverts, nl, ltris, nt};
+        own.verts.clear();
+        own.tris.clear();
+        own.map.assign(static_cast<std::size_t>(nl), -1);
+        for (int m = 0; m < nt; ++m) {
+            const StarRef r = star_[star_begin_[c] + m];
+            if (chunks_[r.chunk].tag[r.index] != acc_.region_tag) continue;
+            std::array<I, 3> t;
+            for (int k = 0; k < 3; ++k) {
+                int& at = own.map[ltris[m][k]];
+                if (at < 0) {
+                    at = static_cast<int>(own.verts.size());
+                    own.verts.push_back(lverts[ltris[m][k]]);
+                }
+                t[k] = static_cast<I>(at);
+            }
+            own.tris.push_back(t);
+        }
+        return {own.verts.data(), static_cast<int>(own.verts.size()), own.tris.data(), static_cast<int>(own.tris.size())};
+    }
+    template <class I>
+    PinchLink<I>& own_link() {
+        if constexpr (std::is_same_v<I, uint8_t>) return own8_;
+        else return own32_;
     }
 
     // The current id of a vertex of a star's copy, where candidates are
@@ -470,12 +513,16 @@ private:
             return;
         }
         // a tet with all four vertices on the level would have no side
-        for (const auto& t : Ltris)
-            if (cls_[now(lverts[t[0]])] == 0 && cls_[now(lverts[t[1]])] == 0 && cls_[now(lverts[t[2]])] == 0) {
+        const auto [pverts, pn, ptris, pnt] = pinch_link<I>(c, own_link<I>());
+        if (pnt == 0) return;
+        for (int i = 0; i < pnt; ++i) {
+            const auto& t = ptris[i];
+            if (cls_[now(pverts[t[0]])] == 0 && cls_[now(pverts[t[1]])] == 0 && cls_[now(pverts[t[2]])] == 0) {
                 ++st_.refused_pinch;
                 return;
             }
-        if (!one_level_curve(lverts, nl, ltris, nt, -1)) {
+        }
+        if (!one_level_curve(pverts, pn, ptris, pnt, -1)) {
             ++st_.refused_pinch;
             return;
         }
@@ -486,8 +533,8 @@ private:
             if (zx >= 0) continue;
             const int32_t k = -2 - zx;
             if (cur_[k] == cands_[k].v) continue;
-            if (!one_level_curve(link_verts_.data() + link_at_[static_cast<std::size_t>(k)], link_n_[static_cast<std::size_t>(k)],
-                                 link_tris_.data() + star_begin_[k], star_begin_[k + 1] - star_begin_[k], v)) {
+            const auto [kverts, kn, ktris, knt] = pinch_link<I>(k, other_link<I>());
+            if (!one_level_curve(kverts, kn, ktris, knt, v)) {
                 ++st_.refused_pinch;
                 return;
             }
@@ -549,6 +596,13 @@ private:
     std::vector<Vec3> link_pos_;
     Components comp_;
     std::vector<std::array<int32_t, 2>> others_;  // slide_edge's scratch
+    PinchLink<uint8_t> own8_, other8_;  // pinch_link's scratch
+    PinchLink<int> own32_, other32_;
+    template <class I>
+    PinchLink<I>& other_link() {
+        if constexpr (std::is_same_v<I, uint8_t>) return other8_;
+        else return other32_;
+    }
     WarpStats st_;
 };
 

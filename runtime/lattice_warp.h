@@ -40,6 +40,8 @@
 
 namespace strata::detail {
 
+inline constexpr int32_t kAnyRegion = INT32_MIN;
+
 struct WarpAccess {
     int32_t warpable_below = 0;                        // ids below this are lattice vertices
     std::function<Vec3(int32_t)> position;             // any vertex
@@ -69,6 +71,12 @@ struct WarpAccess {
     // tet around the edge; true if, for every bound v is on, some of those
     // tets lie below it and some above. Required with slidable.
     std::function<bool(int32_t v, int32_t u, const std::vector<std::array<int32_t, 2>>& others)> edge_in_interfaces;
+    // The cut assigns the tets of this chunk tag only (a procedural
+    // layer's); the pinch tests then look at the star's tets in it: a
+    // vertex on the layer's boundary has a disk of them, and the vertices
+    // beyond (class 0, in no material of the layer) would otherwise count
+    // as on the cut and refuse every slide there. kAnyRegion: every tet.
+    int32_t region_tag = kAnyRegion;
 };
 
 struct WarpStats {

@@ -66,7 +66,7 @@ PaperRun run_paper_script(const std::string& name, const std::string& options = 
     return out;
 }
 
-TEST(QualityScripts, DemoCandyStaysWithinBounds) {
+TEST(QualityScripts, DemoCandyMeetsTheAngleGoals) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
     const auto [plain, a] = run_plain_and_repaired(dir, "'" + demo + "'");
@@ -74,10 +74,11 @@ TEST(QualityScripts, DemoCandyStaysWithinBounds) {
     EXPECT_TRUE(a.conforming);
     // repair is the default: without it stripe x layer junctions keep slivers
     EXPECT_LT(plain.min, 5.0);
-    // stripes x layers x the almond: junction tets keep the worst angles,
-    // where a stripe plane meets the outer surface at about 20 degrees (a
-    // few tets at 11.7; 10.1 before junction vertices slid along their curves)
-    EXPECT_GE(a.min, 11.5);
+    // stripes x layers x the almond: where a stripe plane meets the outer
+    // surface at about 20 degrees, three tets stayed at 11.7 degrees while
+    // the surface's vertices beside the plane could not slide onto it (the
+    // air beyond counted as lying on the plane)
+    EXPECT_GE(a.min, 12.0);
     EXPECT_LE(a.max, 162.0);
 }
 

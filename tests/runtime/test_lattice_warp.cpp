@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_check.h"
@@ -95,6 +97,62 @@ TEST(LatticeWarp, LevelVerticesSlideOntoAProceduralBoundary) {
     const auto va = material_volumes(a), vb = material_volumes(b);
     EXPECT_NEAR(vb[2] / ball_volume(0.6), 1.0, 0.01);
     for (int m = 0; m < 2; ++m) EXPECT_NEAR(vb[m], va[m], 0.01 * va[m]);
+}
+
+// Vertices of the striped shell's two surfaces (the model's boundary and
+// the core's interface) that are not on the stripes' interface but lie
+// within `near` of a stripe plane x = -2 + 0.15 k: each leaves a cap of
+// slivers beside the junction.
+std::size_t surface_vertices_beside_a_plane(const TetModel& m, double near) {
+    std::vector<Vec3> surface, junction;
+    for (const InterfaceSurface& s : m.interface_surfaces()) {
+        auto& to = (s.a == 0 && s.b == 1) ? junction : surface;
+        if (&to == &junction || s.b == kNoMaterial || s.b == 2 || s.a == 2)
+            to.insert(to.end(), s.mesh.positions.begin(), s.mesh.positions.end());
+    }
+    auto less = [](const Vec3& a, const Vec3& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
+    for (auto* pts : {&surface, &junction}) {
+        std::sort(pts->begin(), pts->end(), less);
+        pts->erase(std::unique(pts->begin(), pts->end()), pts->end());
+    }
+    std::size_t n = 0;
+    for (const Vec3& p : surface) {
+        const double u = (p.x + 2.0) / 0.15, d = std::abs(u - std::round(u)) * 0.15;
+        if (d < near && !std::binary_search(junction.begin(), junction.end(), p, less)) ++n;
+    }
+    return n;
+}
+
+TEST(LatticeWarp, LayerSurfaceVerticesSlideOntoAProceduralBoundary) {
+    // The stripe planes cross the shell's outer surface (air beyond) and its
+    // inner one (the core beyond): a vertex of either surface close to a
+    // plane slides along its surface onto the plane. Only the shell's tets
+    // take part in the stripe cut; the vertices beyond it, which the cut
+    // does not classify, must not count as lying on the plane (they did,
+    // and refused every such slide: 0.43 deg needles on the demo candy).
+    SampledScene s;
+    const double inf = INFINITY;
+    s.grid = cube_grid(1.0, 28);
+    const double h = s.grid.h;
+    Substance stripes;
+    stripes.procedural = [](const Vec3& p) { return std::fmod(p.x + 2.0, 0.3) < 0.15 ? 0 : 1; };
+    stripes.procedural_name = "stripes";
+    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, -0.2, mat(2)}, {-0.2, 0.0, stripes}}));
+    LatticeOptions fixed = quiet_lattice();
+    fixed.slide = false;
+    const TetModel a = mesh_lattice(s, table({"dark", "light", "core"}), fixed);
+    const TetModel b = mesh_lattice(s, table({"dark", "light", "core"}), quiet_lattice());
+    EXPECT_EQ(conformity_problems(b), "");
+    const std::size_t beside_a = surface_vertices_beside_a_plane(a, 0.1 * h);
+    const std::size_t beside_b = surface_vertices_beside_a_plane(b, 0.1 * h);
+    EXPECT_GT(beside_a, 20u);
+    EXPECT_LT(beside_b * 10, beside_a) << beside_b << " of " << beside_a << " stayed beside a plane";
+    // the slivers those caps were (as cut, before any repair)
+    EXPECT_LT(count_tets_below_dihedral(b, 10) * 10, count_tets_below_dihedral(a, 10));
+    EXPECT_GT(min_dihedral(b), 10 * min_dihedral(a));
+    const auto vb = material_volumes(b);
+    EXPECT_NEAR(vb[2] / ball_volume(0.6), 1.0, 0.01);
+    EXPECT_NEAR((vb[0] + vb[1]) / (ball_volume(0.8) - ball_volume(0.6)), 1.0, 0.01);
 }
 
 TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
