@@ -157,6 +157,18 @@ private:
     bool in_cavity(int u, double x) const {
         return x < vols_[u].envelope_top && substance_key(u, range_of(u, x)) < 0;
     }
+    // Tet t (between consecutive levels of every earlier volume) lies in a
+    // region a volume before w claims: cut_level classes the vertices
+    // strictly inside such regions as on w's levels.
+    bool claimed_above(int w, const Tet& t) const {
+        for (int u = 0; u < w; ++u) {
+            const double y = tet_value(u, t);
+            if (u >= first_wrapped(w) && y < vols_[u].envelope_top) return true;
+            for (const auto& iv : vols_[u].claims)
+                if (y > iv.first && y < iv.second) return true;
+        }
+        return false;
+    }
     // The volumes w wraps: [first_wrapped(w), w).
     int first_wrapped(int w) const { return std::max(0, w - vols_[w].sv->wrapped); }
 
@@ -750,6 +762,8 @@ void Mesher::warp_level(int w, double level) {
         return id;
     };
     acc.keeps_other_levels = [&](int32_t a, int32_t b, double t) { return keeps_levels(a, b, t, w, level); };
+    if (opt_.skip_claimed && w > 0)
+        acc.in_region = [&](const detail::TetChunk& ch, std::size_t i) { return !claimed_above(w, ch.tets[i]); };
     if (opt_.slide) {
         acc.slidable = [](int32_t) { return true; };
         acc.edge_in_interfaces = [&](int32_t v, int32_t, const auto& others) { return edge_in_levels(v, others, w, level); };
@@ -793,7 +807,7 @@ void Mesher::warp_procedural(int32_t tag, int32_t m, Locate&& locate, std::vecto
         acc.slidable = [&](int32_t v) { return v < slidable_below_; };
         acc.edge_in_interfaces = [&](int32_t v, int32_t, const auto& others) { return edge_in_levels(v, others, -1, NAN); };
     }
-    acc.region_tag = tag;
+    acc.in_region = [tag](const detail::TetChunk& ch, std::size_t i) { return ch.tag[i] == tag; };
     count_warps(detail::warp_to_cut(chunks_, cls_, opt_.warp, acc));
 }
 

@@ -122,7 +122,7 @@ private:
     }
 
     // The link the pinch tests look at: candidate c's whole link, or with
-    // a region (WarpAccess::region_tag) the link of its star's tets in the
+    // a region (WarpAccess::in_region) the link of its star's tets in the
     // region only (a disk where c is on the region's boundary), compacted
     // into `own`.
     template <class I>
@@ -137,13 +137,13 @@ private:
         const int nl = link_n_[static_cast<std::size_t>(c)];
         const std::array<I, 3>* ltris = tris<I>().data() + star_begin_[c];
         const int nt = star_begin_[c + 1] - star_begin_[c];
-        if (acc_.region_tag == kAnyRegion) return {lverts, nl, ltris, nt};
+        if (!acc_.in_region) return {lverts, nl, ltris, nt};
         own.verts.clear();
         own.tris.clear();
         own.map.assign(static_cast<std::size_t>(nl), -1);
         for (int m = 0; m < nt; ++m) {
             const StarRef r = star_[star_begin_[c] + m];
-            if (chunks_[r.chunk].tag[r.index] != acc_.region_tag) continue;
+            if (!acc_.in_region(chunks_[r.chunk], r.index)) continue;
             std::array<I, 3> t;
             for (int k = 0; k < 3; ++k) {
                 int& at = own.map[ltris[m][k]];

@@ -40,8 +40,6 @@
 
 namespace strata::detail {
 
-inline constexpr int32_t kAnyRegion = INT32_MIN;
-
 struct WarpAccess {
     int32_t warpable_below = 0;                        // ids below this are lattice vertices
     std::function<Vec3(int32_t)> position;             // any vertex
@@ -71,12 +69,13 @@ struct WarpAccess {
     // tet around the edge; true if, for every bound v is on, some of those
     // tets lie below it and some above. Required with slidable.
     std::function<bool(int32_t v, int32_t u, const std::vector<std::array<int32_t, 2>>& others)> edge_in_interfaces;
-    // The cut assigns the tets of this chunk tag only (a procedural
-    // layer's); the pinch tests then look at the star's tets in it: a
-    // vertex on the layer's boundary has a disk of them, and the vertices
-    // beyond (class 0, in no material of the layer) would otherwise count
-    // as on the cut and refuse every slide there. kAnyRegion: every tet.
-    int32_t region_tag = kAnyRegion;
+    // The tets the cut assigns (a procedural layer's; for a level of a
+    // lower-priority volume, those no higher volume claims). The pinch tests
+    // look at the star's tets in it only: a vertex on the region's boundary
+    // has a disk of them, and the vertices beyond, which the cut does not
+    // classify (class 0), would otherwise count as lying on the cut and
+    // refuse every slide and warp there. Null: every tet.
+    std::function<bool(const TetChunk& chunk, std::size_t index)> in_region;
 };
 
 struct WarpStats {

@@ -155,6 +155,33 @@ TEST(LatticeWarp, LayerSurfaceVerticesSlideOntoAProceduralBoundary) {
     EXPECT_NEAR((vb[0] + vb[1]) / (ball_volume(0.8) - ball_volume(0.6)), 1.0, 0.01);
 }
 
+TEST(LatticeWarp, LowerVolumesWarpAndSlideAtAClaimedRegion) {
+    // Two layered balls in precedence, the second offset by d: its levels
+    // stop at the first ball's surface, where cut_level classes the first
+    // ball's inside "on the level". The warps and slides there look at the
+    // unclaimed tets only; when the claimed ones counted, nearly every warp
+    // or slide at the junction was refused (as cut: 115 tets under 5
+    // degrees at 24 cells and 160 at 32; now 1 and 4).
+    const double inf = INFINITY, r = 0.5;
+    const Vec3 c2{0.3, 0.1, 0};
+    for (int cells : {24, 32}) {
+        SampledScene s;
+        s.grid = cube_grid(0.9, cells);
+        s.volumes.push_back(sample(s.grid, "first", sphere({0, 0, 0}, r), {{-inf, -0.1, mat(1)}, {-0.1, 0.0, mat(0)}}));
+        s.volumes.push_back(sample(s.grid, "second", sphere(c2, r), {{-inf, -0.12, mat(3)}, {-0.12, 0.0, mat(2)}}));
+        const TetModel m = mesh_lattice(s, table({"a", "b", "c", "d"}), quiet_lattice());
+        EXPECT_EQ(conformity_problems(m), "") << cells;
+        EXPECT_LE(count_tets_below_dihedral(m, 5), 10u) << cells << " cells, min " << min_dihedral(m);
+        // volumes: the first ball's two layers, the second ball less the
+        // lens the two balls share (equal radii: pi (4r + d)(2r - d)^2 / 12)
+        const auto v = material_volumes(m);
+        const double d = length(c2), lens = M_PI * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12;
+        EXPECT_NEAR(v[1] / ball_volume(r - 0.1), 1.0, 0.02) << cells;
+        EXPECT_NEAR(v[0] / (ball_volume(r) - ball_volume(r - 0.1)), 1.0, 0.02) << cells;
+        EXPECT_NEAR((v[2] + v[3]) / (ball_volume(r) - lens), 1.0, 0.02) << cells;
+    }
+}
+
 TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
     const SampledScene s = nested_layers(48);
     const double h = s.grid.h;
