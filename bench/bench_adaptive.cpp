@@ -2,22 +2,30 @@
 // error (issue 6: "adaptive meshes <= 40 % of the uniform tet count at equal
 // interface error").
 //
-//   bench_adaptive [adaptive_cells=96] [uniform_cells=32,40,...] [levels=3,4,5] [accuracies=0,0.02,0.05]
+//   bench_adaptive [adaptive_cells=96] [uniform_cells=32,40,...] [levels=3,4,5] [accuracies=0,0.02,0.05] [scene=spheres]
 //
-// Three nested spheres r = 1, 0.8, 0.5 (one volume, interior layers) on
-// [-1.1, 1.1]^3. Interface error: the sampled one-sided Hausdorff distance
-// from the model's interfaces (triangle corners, edge midpoints, centroids)
-// to the true spheres, in absolute units (so rows at different resolutions
-// compare), and its RMS over the same samples. Uniform rows (LatticeKind::Bcc,
+// scene = spheres: three nested spheres r = 1, 0.8, 0.5 (one volume, interior
+// layers) on [-1.1, 1.1]^3; the interface error is the distance from the
+// model's interfaces (triangle corners, edge midpoints, centroids) to the
+// true spheres. scene = armadillo: the layered armadillo of bench_quality
+// (../shared/data), error |d(p) - level| with d the exact mesh distance, at
+// the same samples; no volume error (no analytic volume). Both in absolute
+// units (so rows at different resolutions compare): the sampled one-sided
+// Hausdorff distance and the RMS. Uniform rows (LatticeKind::Bcc,
 // warp 0.3: the default) are run at several resolutions; log(tets) and
 // log(error) are fitted against log(cells) over them, and each adaptive
 // row is compared with the uniform count the fit gives at the adaptive
 // row's error ("fit"), and with the smallest uniform row in the run at least
 // as accurate ("row"). Rows "+rep" are followed by the repair pass that
 // `strata run` makes by default (improve_mesh repair mode, 12 .. 162 degrees).
+// On the armadillo the largest error sits at features a few cells thick
+// (fingers, ears), about half a cell at any uniform resolution; an adaptive
+// model sampled finer with `accuracy` coarsens everywhere else.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -44,17 +52,47 @@ struct Row {
     bool conforming = false;
 };
 
-SampledScene spheres(int cells, MaterialTable& mt) {
-    Scene scene = bench::nested_spheres();
-    SamplingOptions so;
-    so.resolution = cells;
-    mt = scene.materials;
-    return sample_scene(scene, so);
+// What is meshed and how its error is measured.
+struct Subject {
+    Scene scene;
+    // |distance to the true interface| at point p of the interface between
+    // materials a and b (b == kNoMaterial: the outer surface)
+    std::function<double(const Vec3& p, MaterialId a, MaterialId b)> error;
+    std::function<double(const std::vector<double>& volumes)> volume_error;  // null: none known
+};
+
+Subject spheres() {
+    Subject s;
+    s.scene = bench::nested_spheres();
+    s.error = [](const Vec3& p, MaterialId a, MaterialId b) {
+        const double R = b == kNoMaterial ? 1.0 : ((a == 2 || b == 2) ? 0.5 : 0.8);
+        return std::abs(length(p) - R);
+    };
+    s.volume_error = [](const std::vector<double>& vol) {
+        const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
+        double e = 0;
+        for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(vol[i] - want[i]) / want[i]);
+        return e;
+    };
+    return s;
 }
 
-Row measure(const std::string& label, int cells, LatticeOptions lo, bool repair, double accuracy_h = -1) {
-    MaterialTable mt;
-    SampledScene ss = spheres(cells, mt);
+Subject armadillo(const std::string& path) {
+    auto model = std::make_shared<bench::LayeredMesh>(bench::layered_armadillo(path));
+    Subject s;
+    s.scene = model->scene;
+    s.error = [model](const Vec3& p, MaterialId, MaterialId b) {
+        return std::abs(model->field->eval(p) - (b == kNoMaterial ? 0.0 : -model->skin));
+    };
+    return s;
+}
+
+Row measure(const Subject& subject, const std::string& label, int cells, LatticeOptions lo, bool repair,
+            double accuracy_h = -1) {
+    const MaterialTable& mt = subject.scene.materials;
+    SamplingOptions so;
+    so.resolution = cells;
+    SampledScene ss = sample_scene(subject.scene, so);
     Row r;
     r.label = label;
     r.cells = cells;
@@ -76,18 +114,16 @@ Row measure(const std::string& label, int cells, LatticeOptions lo, bool repair,
     r.min_dih = q.min_dihedral_deg, r.max_dih = q.max_dihedral_deg, r.mean_rr = q.mean_radius_ratio;
     r.below12 = count_tets_below_dihedral(m, 12.0);
     r.conforming = check_model(m).conforming();
-    const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
-    std::vector<double> vol(3, 0.0);
+    std::vector<double> vol(static_cast<std::size_t>(mt.size()), 0.0);
     for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);
-    for (int i = 0; i < 3; ++i) r.vol_err = std::max(r.vol_err, std::abs(vol[i] - want[i]) / want[i]);
+    r.vol_err = subject.volume_error ? subject.volume_error(vol) : NAN;
     double sum2 = 0;
     std::size_t n = 0;
     for (const InterfaceSurface& s : m.interface_surfaces()) {
-        const double R = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
         for (const auto& t : s.mesh.triangles) {
             const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
             for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0}) {
-                const double e = std::abs(length(p) - R);
+                const double e = subject.error(p, s.a, s.b);
                 r.hausdorff = std::max(r.hausdorff, e);
                 sum2 += e * e;
                 ++n;
@@ -129,6 +165,17 @@ int main(int argc, char** argv) {
     const std::vector<double> ucells = parse(argc > 2 ? argv[2] : "32,40,48,56,64,72");
     const std::vector<double> levels = parse(argc > 3 ? argv[3] : "3,4,5");
     const std::vector<double> accs = parse(argc > 4 ? argv[4] : "0,0.02,0.05");
+    const std::string which = argc > 5 ? argv[5] : "spheres";
+    const std::string arm = "/work/shared/data/meshes/armadillo.obj";
+    if (which == "armadillo" && !std::filesystem::exists(arm)) {
+        std::printf("skipped: %s is absent\n", arm.c_str());
+        return 0;
+    }
+    if (which != "armadillo" && which != "spheres") {
+        std::fprintf(stderr, "bench_adaptive: scene is spheres or armadillo, not %s\n", which.c_str());
+        return 64;
+    }
+    const Subject subject = which == "armadillo" ? armadillo(arm) : spheres();
 
     std::printf("| lattice                | cells|     tets |      s | min dih| max dih| <12 d | mean RR| vol err  | Hausdorff| RMS err  | conf | vs uniform BCC at equal Hausdorff: fit | row | at equal RMS\n");
     std::printf("|------------------------|------|----------|--------|--------|--------|-------|--------|----------|----------|----------|------|------\n");
@@ -136,7 +183,7 @@ int main(int argc, char** argv) {
     for (double c : ucells) {
         LatticeOptions lo;
         lo.progress = false;
-        uni.push_back(measure("uniform BCC (default)", static_cast<int>(c), lo, false));
+        uni.push_back(measure(subject, "uniform BCC (default)", static_cast<int>(c), lo, false));
         print(uni.back(), "");
     }
     std::vector<double> lx, le, lr, lt;
@@ -171,7 +218,7 @@ int main(int argc, char** argv) {
                 lo.adaptive_levels = static_cast<int>(L);
                 char label[64];
                 std::snprintf(label, sizeof label, "adaptive L%d %.2fh%s", static_cast<int>(L), acc, repair ? " +rep" : "");
-                Row a = measure(label, cells, lo, repair, acc);
+                Row a = measure(subject, label, cells, lo, repair, acc);
                 print(a, compare(a));
             }
     return 0;
