@@ -136,6 +136,22 @@ bool InterfaceReference::project(Vec3 p, Label label, Vec3& out) const {
     return best <= reach_;
 }
 
+bool InterfaceReference::within(const Vec3& p, Label label, double d) const {
+    if (bins_.empty()) return false;
+    d = std::min(d, reach_);  // (distance() says infinity beyond reach)
+    const Vec3 c = (p - origin_) / h_;
+    const auto& list = cell(static_cast<int64_t>(std::floor(c.x)), static_cast<int64_t>(std::floor(c.y)),
+                            static_cast<int64_t>(std::floor(c.z)));
+    const double slack = 1e-9 * h_;
+    for (int32_t id : list) {
+        const Triangle& t = tris_[id];
+        if (t.label != label) continue;
+        if (length(p - balls_[id].c) - balls_[id].r > d + slack) continue;
+        if (length(closest_on_triangle(p, t.p[0], t.p[1], t.p[2]).point - p) <= d) return true;
+    }
+    return false;
+}
+
 double InterfaceReference::distance(const Vec3& p, Label label) const {
     Vec3 q;
     if (!project(p, label, q)) return INFINITY;

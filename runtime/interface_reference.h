@@ -58,6 +58,10 @@ public:
     // Distance from p to the nearest triangle of `label`, or +infinity if
     // none lies within `reach`.
     double distance(const Vec3& p, Label label) const;
+    // distance(p, label) <= d, answered at the first triangle that close
+    // (the repair's tolerance tests: most points pass, most triangles are
+    // farther than d and fail their ball test).
+    bool within(const Vec3& p, Label label, double d) const;
     // Closest point on the triangles of `label`; false if none within reach.
     // (p by value: callers pass the same point as p and out.)
     bool project(Vec3 p, Label label, Vec3& out) const;

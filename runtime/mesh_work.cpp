@@ -576,7 +576,7 @@ void MeshWork::apply_volume(const std::vector<std::pair<MaterialId, double>>& de
 }
 
 bool MeshWork::near_reference(const Vec3& p, Label label) const {
-    return reference.distance(p, label) <= tol * h;
+    return reference.within(p, label, tol * h);
 }
 
 bool MeshWork::new_face_ok(const std::array<Vec3, 3>& o, const std::array<Vec3, 3>& n, Label label,
