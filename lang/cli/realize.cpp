@@ -349,10 +349,11 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
                         std::to_string(sampled.grid.ny) + "x" + std::to_string(sampled.grid.nz) + ", " +
                         std::to_string(model.num_tets()) + " tets, " + std::to_string(model.num_vertices()) +
-                        " vertices; " + std::to_string(stats.warped) + " vertices warped or slid onto a cut, " +
-                        std::to_string(stats.warp_refused_pinch + stats.warp_refused_inversion +
-                                       stats.warp_refused_incomplete + stats.warp_refused_other_level) +
-                        " refused");
+                        " vertices; " + std::to_string(stats.warped) + " vertices warped or slid onto a cut, refused: " +
+                        std::to_string(stats.warp_refused_pinch) + " would pinch the cut, " +
+                        std::to_string(stats.warp_refused_inversion) + " would invert a tet, " +
+                        std::to_string(stats.warp_refused_other_level) + " would cross another level, " +
+                        std::to_string(stats.warp_refused_incomplete) + " at the lattice's edge");
         if (model.num_tets() == 0)
             strata::warn(name + ": the model has no tetrahedra (no layer gives any material inside the lattice)");
     }
