@@ -12,6 +12,9 @@
 //
 //   bench_interface_error [cells...]      (default 36 48 72)
 //
+// BENCH_REFINE_ROUNDS=n: rounds of the "refined" rows' surface refinement
+// (default 4).
+//
 // The goal (interface Hausdorff <= 0.1 h) is met by the bulk of
 // the interface; the maximum sits where the armadillo has features of a
 // few cells (fingers, ears, the skin level inside them), where the sampled
@@ -21,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,6 +65,7 @@ void print(int cells, const char* what, const char* iface, const Spread& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    const int kRounds = std::getenv("BENCH_REFINE_ROUNDS") ? std::atoi(std::getenv("BENCH_REFINE_ROUNDS")) : 4;
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     if (!std::filesystem::exists(arm)) {
         std::printf("skipped: %s is absent\n", arm.c_str());
@@ -130,22 +135,88 @@ int main(int argc, char** argv) {
         // the chords of triangles on curved parts, the floor of any pass
         // that projects vertices.
         std::vector<double> pouter, pinner;
+        auto project = [&](Vec3 x, double level) {
+            const double e = 1e-3 * h;
+            for (int it = 0; it < 3; ++it) {
+                const Vec3 grad{(field->eval(x + Vec3{e, 0, 0}) - field->eval(x - Vec3{e, 0, 0})) / (2 * e),
+                                (field->eval(x + Vec3{0, e, 0}) - field->eval(x - Vec3{0, e, 0})) / (2 * e),
+                                (field->eval(x + Vec3{0, 0, e}) - field->eval(x - Vec3{0, 0, e})) / (2 * e)};
+                const double g2 = dot(grad, grad);
+                if (!(g2 > 1e-6)) break;
+                x = x - grad * ((field->eval(x) - level) / g2);
+            }
+            return x;
+        };
         std::vector<InterfaceSurface> projected = m.interface_surfaces();
         for (InterfaceSurface& is : projected) {
-            const double level = is.b == kNoMaterial ? 0.0 : -skin, e = 1e-3 * h;
-            for (Vec3& x : is.mesh.positions)
-                for (int it = 0; it < 3; ++it) {
-                    const Vec3 grad{(field->eval(x + Vec3{e, 0, 0}) - field->eval(x - Vec3{e, 0, 0})) / (2 * e),
-                                    (field->eval(x + Vec3{0, e, 0}) - field->eval(x - Vec3{0, e, 0})) / (2 * e),
-                                    (field->eval(x + Vec3{0, 0, e}) - field->eval(x - Vec3{0, 0, e})) / (2 * e)};
-                    const double g2 = dot(grad, grad);
-                    if (!(g2 > 1e-6)) break;
-                    x = x - grad * ((field->eval(x) - level) / g2);
-                }
+            const double level = is.b == kNoMaterial ? 0.0 : -skin;
+            for (Vec3& x : is.mesh.positions) x = project(x, level);
         }
         errors(projected, pouter, pinner);
         print(c, "vertices projected", "0 (outside)", spread(std::move(pouter), h));
         print(c, "vertices projected", "-skin", spread(std::move(pinner), h));
+        // What refining the interface where it is far from the level would
+        // reach (surfaces only, no tets, no validity checks): the projected
+        // interface's triangles whose centroid is more than 0.1 h off are
+        // split at their longest edge, each new midpoint projected too (a
+        // triangle with one, two or three split edges becomes two, three or
+        // four), for a few rounds.
+        std::size_t before = 0, after = 0;
+        for (InterfaceSurface& is : projected) {
+            const double level = is.b == kNoMaterial ? 0.0 : -skin;
+            auto& P = is.mesh.positions;
+            auto& T = is.mesh.triangles;
+            before += T.size();
+            for (int round = 0; round < kRounds; ++round) {
+                std::map<std::pair<int32_t, int32_t>, int32_t> mid;  // split edge -> new vertex
+                for (const auto& t : T) {
+                    if (std::fabs(field->eval((P[t[0]] + P[t[1]] + P[t[2]]) / 3.0) - level) <= 0.1 * h) continue;
+                    int e = 0;
+                    double best = -1;
+                    for (int k = 0; k < 3; ++k)
+                        if (const double l = length(P[t[(k + 1) % 3]] - P[t[k]]); l > best) best = l, e = k;
+                    mid.emplace(std::minmax(t[e], t[(e + 1) % 3]), -1);
+                }
+                if (mid.empty()) break;
+                for (auto& [edge, id] : mid) {
+                    id = static_cast<int32_t>(P.size());
+                    P.push_back(project((P[edge.first] + P[edge.second]) * 0.5, level));
+                }
+                std::vector<std::array<int32_t, 3>> next;
+                for (const auto& t : T) {
+                    int32_t m[3];
+                    int n = 0, first = -1;
+                    for (int k = 0; k < 3; ++k) {
+                        auto it = mid.find(std::minmax(t[k], t[(k + 1) % 3]));
+                        m[k] = it == mid.end() ? -1 : it->second;
+                        if (m[k] >= 0 && first < 0) first = k;
+                        n += m[k] >= 0;
+                    }
+                    if (n == 0) {
+                        next.push_back(t);
+                        continue;
+                    }
+                    // fan from the first split edge's midpoint over the rest
+                    // of the polygon (corners and midpoints in order)
+                    std::vector<int32_t> poly;
+                    for (int k = 0; k < 3; ++k) {
+                        const int kk = (first + k) % 3;
+                        if (k > 0) poly.push_back(t[kk]);
+                        if (m[kk] >= 0) poly.push_back(m[kk]);
+                    }
+                    poly.push_back(t[first]);
+                    for (std::size_t q = 1; q + 1 < poly.size(); ++q) next.push_back({poly[0], poly[q], poly[q + 1]});
+                }
+                T = std::move(next);
+            }
+            after += T.size();
+        }
+        std::vector<double> router, rinner;
+        errors(projected, router, rinner);
+        char refined[64];
+        std::snprintf(refined, sizeof refined, "refined, %+.0f %% tris", 100.0 * (double(after) / double(before) - 1));
+        print(c, refined, "0 (outside)", spread(std::move(router), h));
+        print(c, refined, "-skin", spread(std::move(rinner), h));
         // Refined where the lattice is too coarse: sampled at 2c cells,
         // meshed adaptively with interfaces coarsened to c cells' spacing
         // wherever interpolation there is within 0.1 h (of c cells).
