@@ -157,10 +157,16 @@ private:
         }
         return {own.verts.data(), static_cast<int>(own.verts.size()), own.tris.data(), static_cast<int>(own.tris.size())};
     }
+    // pinch_link's scratch for a candidate, and for a warped neighbour
     template <class I>
     PinchLink<I>& own_link() {
         if constexpr (std::is_same_v<I, uint8_t>) return own8_;
         else return own32_;
+    }
+    template <class I>
+    PinchLink<I>& other_link() {
+        if constexpr (std::is_same_v<I, uint8_t>) return other8_;
+        else return other32_;
     }
 
     // The current id of a vertex of a star's copy, where candidates are
@@ -514,7 +520,7 @@ private:
         }
         // a tet with all four vertices on the level would have no side
         const auto [pverts, pn, ptris, pnt] = pinch_link<I>(c, own_link<I>());
-        if (pnt == 0) return;
+        if (pnt == 0) return;  // in none of the region's tets: nothing to warp for
         for (int i = 0; i < pnt; ++i) {
             const auto& t = ptris[i];
             if (cls_[now(pverts[t[0]])] == 0 && cls_[now(pverts[t[1]])] == 0 && cls_[now(pverts[t[2]])] == 0) {
@@ -598,11 +604,6 @@ private:
     std::vector<std::array<int32_t, 2>> others_;  // slide_edge's scratch
     PinchLink<uint8_t> own8_, other8_;  // pinch_link's scratch
     PinchLink<int> own32_, other32_;
-    template <class I>
-    PinchLink<I>& other_link() {
-        if constexpr (std::is_same_v<I, uint8_t>) return other8_;
-        else return other32_;
-    }
     WarpStats st_;
 };
 
