@@ -105,10 +105,10 @@ TEST(LatticeWarp, LevelVerticesSlideOntoAProceduralBoundary) {
 // slivers beside the junction.
 std::size_t surface_vertices_beside_a_plane(const TetModel& m, double near) {
     std::vector<Vec3> surface, junction;
+    // (every interface but the stripes' own lies on one of the two surfaces)
     for (const InterfaceSurface& s : m.interface_surfaces()) {
         auto& to = (s.a == 0 && s.b == 1) ? junction : surface;
-        if (&to == &junction || s.b == kNoMaterial || s.b == 2 || s.a == 2)
-            to.insert(to.end(), s.mesh.positions.begin(), s.mesh.positions.end());
+        to.insert(to.end(), s.mesh.positions.begin(), s.mesh.positions.end());
     }
     auto less = [](const Vec3& a, const Vec3& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
     for (auto* pts : {&surface, &junction}) {
@@ -129,7 +129,8 @@ TEST(LatticeWarp, LayerSurfaceVerticesSlideOntoAProceduralBoundary) {
     // plane slides along its surface onto the plane. Only the shell's tets
     // take part in the stripe cut; the vertices beyond it, which the cut
     // does not classify, must not count as lying on the plane (they did,
-    // and refused every such slide: 0.43 deg needles on the demo candy).
+    // and refused nearly every such slide: the demo candy kept 15 k tets
+    // outside 12..162 degrees as cut, 3 after repair).
     SampledScene s;
     const double inf = INFINITY;
     s.grid = cube_grid(1.0, 28);
