@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -62,10 +63,59 @@ void print(int cells, const char* what, const char* iface, const Spread& s) {
                 s.p50, s.p99, s.p999, s.max);
 }
 
+// `rounds` times: the triangles whose centroid is `far` are split at their
+// longest edge, the new midpoints placed by `project`; a triangle with one,
+// two or three split edges becomes two, three or four (a fan from its first
+// split edge's midpoint over the rest of its corners and midpoints).
+void refine_far_triangles(SurfaceMesh& mesh, int rounds, const std::function<bool(const Vec3&)>& far,
+                          const std::function<Vec3(const Vec3&)>& project) {
+    auto& P = mesh.positions;
+    auto& T = mesh.triangles;
+    for (int round = 0; round < rounds; ++round) {
+        std::map<std::pair<int32_t, int32_t>, int32_t> mid;  // split edge -> new vertex
+        for (const auto& t : T) {
+            if (!far((P[t[0]] + P[t[1]] + P[t[2]]) / 3.0)) continue;
+            int e = 0;
+            double best = -1;
+            for (int k = 0; k < 3; ++k)
+                if (const double l = length(P[t[(k + 1) % 3]] - P[t[k]]); l > best) best = l, e = k;
+            mid.emplace(std::minmax(t[e], t[(e + 1) % 3]), -1);
+        }
+        if (mid.empty()) return;
+        for (auto& [edge, id] : mid) {
+            id = static_cast<int32_t>(P.size());
+            P.push_back(project((P[edge.first] + P[edge.second]) * 0.5));
+        }
+        std::vector<std::array<int32_t, 3>> next;
+        for (const auto& t : T) {
+            int32_t m[3];
+            int first = -1;
+            for (int k = 0; k < 3; ++k) {
+                auto it = mid.find(std::minmax(t[k], t[(k + 1) % 3]));
+                m[k] = it == mid.end() ? -1 : it->second;
+                if (m[k] >= 0 && first < 0) first = k;
+            }
+            if (first < 0) {
+                next.push_back(t);
+                continue;
+            }
+            std::vector<int32_t> poly;  // m[first], then the corners and midpoints in order
+            for (int k = 0; k < 3; ++k) {
+                const int kk = (first + k) % 3;
+                if (k > 0) poly.push_back(t[kk]);
+                if (m[kk] >= 0) poly.push_back(m[kk]);
+            }
+            poly.push_back(t[first]);
+            for (std::size_t q = 1; q + 1 < poly.size(); ++q) next.push_back({poly[0], poly[q], poly[q + 1]});
+        }
+        T = std::move(next);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    const int kRounds = std::getenv("BENCH_REFINE_ROUNDS") ? std::atoi(std::getenv("BENCH_REFINE_ROUNDS")) : 4;
+    const int rounds = std::getenv("BENCH_REFINE_ROUNDS") ? std::atoi(std::getenv("BENCH_REFINE_ROUNDS")) : 4;
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     if (!std::filesystem::exists(arm)) {
         std::printf("skipped: %s is absent\n", arm.c_str());
@@ -164,52 +214,11 @@ int main(int argc, char** argv) {
         std::size_t before = 0, after = 0;
         for (InterfaceSurface& is : projected) {
             const double level = is.b == kNoMaterial ? 0.0 : -skin;
-            auto& P = is.mesh.positions;
-            auto& T = is.mesh.triangles;
-            before += T.size();
-            for (int round = 0; round < kRounds; ++round) {
-                std::map<std::pair<int32_t, int32_t>, int32_t> mid;  // split edge -> new vertex
-                for (const auto& t : T) {
-                    if (std::fabs(field->eval((P[t[0]] + P[t[1]] + P[t[2]]) / 3.0) - level) <= 0.1 * h) continue;
-                    int e = 0;
-                    double best = -1;
-                    for (int k = 0; k < 3; ++k)
-                        if (const double l = length(P[t[(k + 1) % 3]] - P[t[k]]); l > best) best = l, e = k;
-                    mid.emplace(std::minmax(t[e], t[(e + 1) % 3]), -1);
-                }
-                if (mid.empty()) break;
-                for (auto& [edge, id] : mid) {
-                    id = static_cast<int32_t>(P.size());
-                    P.push_back(project((P[edge.first] + P[edge.second]) * 0.5, level));
-                }
-                std::vector<std::array<int32_t, 3>> next;
-                for (const auto& t : T) {
-                    int32_t m[3];
-                    int n = 0, first = -1;
-                    for (int k = 0; k < 3; ++k) {
-                        auto it = mid.find(std::minmax(t[k], t[(k + 1) % 3]));
-                        m[k] = it == mid.end() ? -1 : it->second;
-                        if (m[k] >= 0 && first < 0) first = k;
-                        n += m[k] >= 0;
-                    }
-                    if (n == 0) {
-                        next.push_back(t);
-                        continue;
-                    }
-                    // fan from the first split edge's midpoint over the rest
-                    // of the polygon (corners and midpoints in order)
-                    std::vector<int32_t> poly;
-                    for (int k = 0; k < 3; ++k) {
-                        const int kk = (first + k) % 3;
-                        if (k > 0) poly.push_back(t[kk]);
-                        if (m[kk] >= 0) poly.push_back(m[kk]);
-                    }
-                    poly.push_back(t[first]);
-                    for (std::size_t q = 1; q + 1 < poly.size(); ++q) next.push_back({poly[0], poly[q], poly[q + 1]});
-                }
-                T = std::move(next);
-            }
-            after += T.size();
+            before += is.mesh.triangles.size();
+            refine_far_triangles(
+                is.mesh, rounds, [&](const Vec3& p) { return std::fabs(field->eval(p) - level) > 0.1 * h; },
+                [&](const Vec3& p) { return project(p, level); });
+            after += is.mesh.triangles.size();
         }
         std::vector<double> router, rinner;
         errors(projected, router, rinner);
