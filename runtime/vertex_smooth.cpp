@@ -58,25 +58,26 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         }
         if (along.size() != 2) return false;
     }
-    // neighbours: along the interface, or all
-    std::vector<int32_t> nb;
-    if (curve) {
-        nb = along;
-    } else if (surface) {
-        for (const IFace& f : faces)
-            for (int32_t x : f.v)
-                if (x != v) nb.push_back(x);
-    } else {
-        for (int32_t t : star(v))
-            for (int32_t x : tets[t])
-                if (x != v) nb.push_back(x);
-    }
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-    if (nb.empty()) return false;
+    // the Laplacian target (off a curve, whose candidates are its edges'
+    // points): the mean of the neighbours along the interface, or of all
     Vec3 mean{0, 0, 0};
-    for (int32_t x : nb) mean += pos[x];
-    mean = mean / static_cast<double>(nb.size());
+    if (!curve) {
+        std::vector<int32_t> nb;
+        if (surface) {
+            for (const IFace& f : faces)
+                for (int32_t x : f.v)
+                    if (x != v) nb.push_back(x);
+        } else {
+            for (int32_t t : star(v))
+                for (int32_t x : tets[t])
+                    if (x != v) nb.push_back(x);
+        }
+        std::sort(nb.begin(), nb.end());
+        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+        if (nb.empty()) return false;
+        for (int32_t x : nb) mean += pos[x];
+        mean = mean / static_cast<double>(nb.size());
+    }
 
     const Vec3 old = pos[v];
     double before = INFINITY;
