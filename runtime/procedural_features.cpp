@@ -16,8 +16,6 @@
 namespace strata {
 namespace {
 
-constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-
 std::vector<uint64_t> range_edges(const std::vector<detail::TetChunk>& chunks, int32_t tag) {
     std::vector<std::vector<uint64_t>> local(chunks.size());
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
@@ -26,7 +24,7 @@ std::vector<uint64_t> range_edges(const std::vector<detail::TetChunk>& chunks, i
         for (std::size_t i = 0; i < ch.tets.size(); ++i) {
             if (ch.tag[i] != tag) continue;
             const Tet& t = ch.tets[i];
-            for (const auto& e : kEdges) out.push_back(detail::edge_key(t[e[0]], t[e[1]]));
+            for (const auto& e : detail::kTetEdges) out.push_back(detail::edge_key(t[e[0]], t[e[1]]));
         }
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());
