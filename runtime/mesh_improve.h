@@ -147,6 +147,7 @@ struct ImproveStats {
     std::size_t flips_23 = 0, flips_32 = 0, flips_22 = 0, flips_44 = 0;
     std::size_t edge_removals = 0;  // other edge removals: larger rings, interface and boundary flips, caps
     std::size_t collapses = 0, smooths = 0;
+    std::size_t relabels = 0;  // repair: folded tets given a neighbour's material (then flipped or collapsed)
     int passes = 0;
     double final_interface_tolerance = 0;  // in units of h
     double length_scale = 0;               // h used

@@ -150,6 +150,13 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
+    // Relabelling (runtime/tet_relabel.cpp): may tet t, every vertex on an
+    // interface, take material m from a face neighbour (interface faces
+    // within tolerance, volumes within budget)? set_material makes the
+    // change (p: the tet's parameters after it, when the model has them).
+    bool relabel_ok(int32_t t, MaterialId m) const;
+    void set_material(int32_t t, MaterialId m, const TetParams* p);
+    int32_t face_neighbour(int32_t t, int f) const;  // the tet across face f, or -1
     // Volume-preserving placement (see ImproveOptions): smoothing removes
     // the displacement's component along the volume gradient; a collapse
     // v -> w on one interface moves w to give the volume it cut off back,

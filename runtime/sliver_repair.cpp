@@ -23,7 +23,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Tries the actions on one bad tet; true if the mesh changed.
-bool repair_tet(MeshWork& w, int32_t t, ImproveStats& st) {
+bool try_actions(MeshWork& w, int32_t t, ImproveStats& st) {
     for (int f = 0; f < 4; ++f)
         if (w.try_face_flip(t, f, st)) return true;
     for (int e = 0; e < 6; ++e)
@@ -58,6 +58,31 @@ bool repair_tet(MeshWork& w, int32_t t, ImproveStats& st) {
     for (int32_t v : k)
         if (w.alive[t] && w.try_smooth(v, st)) changed = true;
     return changed;
+}
+
+// The actions; then, for a tet an interface folds through, each material
+// across its faces in turn (runtime/tet_relabel.cpp), kept only if the
+// actions then succeed.
+bool repair_tet(MeshWork& w, int32_t t, ImproveStats& st) {
+    if (try_actions(w, t, st)) return true;
+    MaterialId tried[4];
+    int ntried = 0;
+    for (int f = 0; f < 4; ++f) {
+        const int32_t o = w.face_neighbour(t, f);
+        if (o < 0) continue;
+        const MaterialId m = w.mat[o];
+        if (std::find(tried, tried + ntried, m) != tried + ntried || !w.relabel_ok(t, m)) continue;
+        tried[ntried++] = m;
+        const MaterialId old = w.mat[t];
+        const TetParams keep = w.has_params ? w.params[t] : TetParams{};
+        w.set_material(t, m, w.has_params ? &w.params[o] : nullptr);
+        if (try_actions(w, t, st)) {
+            ++st.relabels;
+            return true;
+        }
+        w.set_material(t, old, &keep);
+    }
+    return false;
 }
 
 }  // namespace

@@ -312,8 +312,12 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
             model = std::move(repaired);
             if (options_.verbosity > 1)
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
-                            " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + ", " +
-                            std::to_string(stats.seconds) + " s");
+                            " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
+                            std::to_string(stats.flips_23 + stats.flips_32 + stats.flips_22 + stats.flips_44 +
+                                           stats.edge_removals) +
+                            " flips, " + std::to_string(stats.collapses) + " collapses, " +
+                            std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
+                            " relabelled), " + std::to_string(stats.seconds) + " s");
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h);
         }
     }

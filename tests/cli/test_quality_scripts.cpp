@@ -130,6 +130,36 @@ TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     EXPECT_LE(rep.max, 162.0);
 }
 
+TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
+    // The adaptive lattice sampled finely and coarsened by `accuracy` (the
+    // recipe that meets the issue's adaptive goal on the armadillo). Where
+    // the skin's inner level folds inside a limb, a flesh sliver had all
+    // four vertices on the interface and no flip could reach it: two tets
+    // stayed at 10.7 degrees until repair could give such a tet its
+    // neighbours' material (runtime/tet_relabel.cpp).
+    if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
+    auto dir = temp_dir("quality-armadillo-adaptive");
+    write_file(dir / "arm.vol",
+               "SKIN = material { }\nFLESH = material { }\n"
+               "ARMADILLO = volume {\n"
+               "  distance_field = surface_mesh { file = \"armadillo.obj\" }\n"
+               "  layers = { interior_layer { material = SKIN thickness = 0.04 }\n"
+               "             interior_layer { material = FLESH thickness = fill } }\n"
+               "  resolution = 144\n"
+               "  mesher = adaptive accuracy = 0.0014\n}\n");
+    const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
+    auto r = run_strata("run " + inc + "arm.vol -o m.vtu -v", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("([0-9]+) relabelled"))) << r.err;
+    EXPECT_GE(std::stoi(m[1]), 1);
+    const Angles a = angles_of(dir, "m.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_GE(a.min, 12.0);
+    EXPECT_LE(a.max, 162.0);
+}
+
 TEST(QualityScripts, RepairedStripesAreTheSameForAnyThreadCount) {
     // warping, sliding (stripes across a layer) and the default repair together
     auto dir = temp_dir("quality-threads");
@@ -190,10 +220,11 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
     auto r = run_strata("run film.vol -o film.vtu", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
+    // (materials are named in the order of their ids: FILM is used first)
     ASSERT_TRUE(std::regex_search(
         r.err, m,
         std::regex("strata: COATED: ([0-9]+) tets stay outside 12\\.\\.162 degrees after repair; the worst \\(([0-9.]+) to "
-                   "([0-9.]+) degrees\\) is at \\([-0-9.e]+, [-0-9.e]+, [-0-9.e]+\\) (in FILM|where CORE and FILM meet)(, on the "
+                   "([0-9.]+) degrees\\) is at \\([-0-9.e]+, [-0-9.e]+, [-0-9.e]+\\) (in FILM|where FILM and CORE meet)(, on the "
                    "model's surface)?\\. Such tets sit where a layer is thinner than the lattice spacing \\(h = 0\\.5\\) "
                    "or two cuts graze each other; a finer `resolution` confines them \\(with "
                    "`mesher = adaptive` to keep the tet count down\\)\\.\n")))

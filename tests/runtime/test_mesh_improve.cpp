@@ -623,5 +623,98 @@ TEST(SliverRepair, InterfaceCollapsesKeepMaterialVolumes) {
     EXPECT_GE(kept, 5) << plain << " plain collapses";
 }
 
+
+// An interface folded through a sliver: a unit square a b c d with d
+// raised by delta, a sliver (a, b, c, d) of material 1 between the cone
+// from P above (material 0, over the square's upper triangulation a b d,
+// b c d) and the cone from Q below (material 1, over a b c, a c d). The
+// sliver's four vertices are all on the 0 | 1 interface (its upper faces)
+// and its flat dihedral angles are atan(delta) = 8.5 degrees; the flip that
+// would remove it hands it to material 0 and moves the interface onto the
+// lower triangulation, delta / 2 (0.075 h) away at the square's centre:
+// beyond the repair's 0.05 h, within the 0.2 h that relabelling allows.
+TetModel folded_sliver(double delta, Vec3 Q = {0.5, 0.5, -0.8}) {
+    TetModel m;
+    m.materials = table({"upper", "lower"});
+    const Vec3 a{0, 0, 0}, b{1, 0, 0}, c{1, 1, 0}, d{0, 1, delta}, P{0.5, 0.5, 0.8};
+    m.positions = {a, b, c, d, P, Q};
+    auto add = [&](Tet t, MaterialId mat) {
+        if (signed_volume(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]) < 0)
+            std::swap(t[2], t[3]);
+        m.tets.push_back(t);
+        m.tet_material.push_back(mat);
+    };
+    add({4, 0, 1, 3}, 0);
+    add({4, 1, 2, 3}, 0);
+    add({0, 1, 2, 3}, 1);  // the sliver
+    add({5, 0, 1, 2}, 1);
+    add({5, 0, 2, 3}, 1);
+    m.rebuild_adjacency();
+    m.set_default_colors();
+    return m;
+}
+
+TEST(SliverRepair, AFoldedInterfaceSliverTakesItsNeighboursMaterial) {
+    // (Here the sliver's own side could also remove it, by the 3-2 flip
+    // around a-c; on the armadillo's folds that flip is blocked. So this
+    // drives the relabelling directly, the way repair_tet does.)
+    const double delta = 0.15;
+    const Vec3 P{0.5, 0.5, 0.8}, Q{0.5, 0.5, -0.8}, a{0, 0, 0}, b{1, 0, 0}, c{1, 1, 0}, d{0, 1, delta};
+    ImproveOptions o = repair_options();
+    o.length_scale = 1.0;
+    o.volume_tolerance = o.max_volume_tolerance = 0.2;  // the sliver is 9 % of material 0: no budget in the way
+    TetModel m = folded_sliver(delta);
+    ASSERT_EQ(conformity_problems(m), "");
+    ASSERT_EQ(count_bad(m), 1u);
+    const int32_t sliver = 2;
+    {
+        improve::MeshWork w(m, o);
+        EXPECT_FALSE(w.relabel_ok(sliver, 1));  // its own material
+        EXPECT_FALSE(w.relabel_ok(sliver, kNoMaterial));
+        ASSERT_TRUE(w.relabel_ok(sliver, 0));
+        // P's tet (a, b, d, P) against the sliver: its outer faces would
+        // become 1 | outside, where material 1 never met the outside
+        EXPECT_FALSE(w.relabel_ok(0, 1));
+    }
+    {
+        // allowed no more than the repair's own 0.05 h, the interface may not move 0.075 h
+        ImproveOptions strict = o;
+        strict.max_interface_tolerance = strict.interface_tolerance;
+        improve::MeshWork w(m, strict);
+        EXPECT_FALSE(w.relabel_ok(sliver, 0));
+    }
+    improve::MeshWork w(m, o);
+    const double sv = w.volume(w.tets[sliver]);
+    w.set_material(sliver, 0, nullptr);
+    EXPECT_EQ(w.mat[sliver], 0);
+    EXPECT_NEAR(w.material_drift[0], sv, 1e-15);
+    EXPECT_NEAR(w.material_drift[1], -sv, 1e-15);
+    // now one material around b-d: the 3-2 flip there removes the sliver
+    int e = -1;
+    for (int k = 0; k < 6; ++k) {
+        const int32_t x = w.tets[sliver][improve::kTetEdges[k][0]], y = w.tets[sliver][improve::kTetEdges[k][1]];
+        if (std::minmax(x, y) == std::minmax(int32_t(1), int32_t(3))) e = k;
+    }
+    ASSERT_GE(e, 0);
+    ImproveStats st;
+    ASSERT_TRUE(w.try_edge_flip(sliver, e, st));
+    EXPECT_EQ(st.flips_32, 1u);
+    TetModel out;
+    w.write(out, m);
+    out.rebuild_adjacency();
+    EXPECT_EQ(count_bad(out), 0u);
+    expect_sound(out);
+    // material 0 is P's cone over the lower triangulation, material 1 Q's
+    const auto vol = material_volumes(out);
+    EXPECT_NEAR(vol[0], std::abs(signed_volume(P, a, b, c)) + std::abs(signed_volume(P, a, c, d)), 1e-12);
+    EXPECT_NEAR(vol[1], std::abs(signed_volume(Q, a, b, c)) + std::abs(signed_volume(Q, a, c, d)), 1e-12);
+    std::set<int32_t> iv;  // the 0 | 1 interface: a b c d only
+    for (const InterfaceSurface& s : out.interface_surfaces())
+        if (s.a != kNoMaterial && s.b != kNoMaterial)
+            for (const auto& t : s.mesh.triangles)
+                for (int32_t v : t) iv.insert(v);
+    EXPECT_EQ(iv.size(), 4u);
+}
+
 }  // namespace
 }  // namespace strata
