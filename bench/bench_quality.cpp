@@ -35,7 +35,9 @@
 // Environment: BENCH_QUALITY_NO_IMPROVE / _NO_SIMPLIFY / _NO_TETGEN / _NO_CGAL
 // skip rows; BENCH_CGAL_MATCH=lattice matches CGAL to the lattice row (the
 // default pipeline); BENCH_QUALITY_WORST=n prints the n worst tets of each row;
-// experiments: BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
+// BENCH_REPEAT=n reruns ours and CGAL's reference sizes n times each,
+// interleaved, for best and median rates (repeat_rates); experiments:
+// BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
 // bound and facet angle, BENCH_CGAL_EXACT=1 gives CGAL the exact mesh
 // distance instead of the samples (armadillo; far slower).
 #define CGAL_LINKED_WITH_TBB 1
@@ -91,6 +93,7 @@ struct Row {
     double volume_error = NAN;  // worst relative material volume error
     double hausdorff_h = NAN;   // interface Hausdorff distance / h
     double vs_cgal[2] = {NAN, NAN};  // (tets/s) / CGAL's tets/s, per configuration, at the matched size
+    double cgal_size = 0;            // CGAL rows: the size s run
     double tets_per_second() const { return seconds > 0 ? tets / seconds : NAN; }
 };
 
@@ -263,6 +266,7 @@ long run_cgal_rows(const std::string& name, std::size_t target, double volume, c
         char label[64];
         std::snprintf(label, sizeof label, "CGAL fd=s%s s=%.4f", cfg.tag, s);
         Row r = measure(name, label, m, secs);
+        r.cgal_size = s;
         extra(r, m);
         print(stderr, r);
         rows.push_back(r);
@@ -286,8 +290,45 @@ long run_cgal_rows(const std::string& name, std::size_t target, double volume, c
     return static_cast<long>(best);
 }
 
+// BENCH_REPEAT=n: after the search, the default pipeline (`rerun`: its
+// seconds and tet count) and CGAL at each reference size are run n more
+// times each, interleaved (ours, CGAL s/20, CGAL s/4, ours, ...) so that they
+// share the machine's moods; best and median rates of each, and the ratios
+// best to best and median to median. (The table's single runs compare one
+// run of each; CGAL's time varies up to 2x run to run, ours as much.)
+void repeat_rates(const std::string& name, int n, const std::function<double(std::size_t&)>& rerun, const CgalRun& cgal,
+                  const std::vector<Row>& rows, const long ref[2]) {
+    std::vector<double> rate[3];
+    for (int i = 0; i < n; ++i) {
+        std::size_t tets = 0;
+        const double secs = rerun(tets);
+        rate[0].push_back(static_cast<double>(tets) / secs);
+        for (int c = 0; c < 2; ++c) {
+            if (ref[c] < 0) continue;
+            double cs = 0;
+            TetModel m = cgal(rows[ref[c]].cgal_size, kCgalConfigs[c].facet_distance_ratio, cs);
+            rate[1 + c].push_back(static_cast<double>(m.tets.size()) / cs);
+        }
+    }
+    auto best = [](std::vector<double> v) { return v.empty() ? double(NAN) : *std::max_element(v.begin(), v.end()); };
+    auto median = [](std::vector<double> v) -> double {
+        if (v.empty()) return NAN;
+        std::sort(v.begin(), v.end());
+        return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    };
+    std::printf("%s, %d interleaved runs each (tets/s): lattice best %.0f, median %.0f", name.c_str(), n, best(rate[0]),
+                median(rate[0]));
+    for (int c = 0; c < 2; ++c)
+        if (!rate[1 + c].empty())
+            std::printf("; CGAL fd=s%s s=%.4f best %.0f, median %.0f: ours / CGAL best/best %.1fx, median/median %.1fx",
+                        kCgalConfigs[c].tag, rows[ref[c]].cgal_size, best(rate[1 + c]), median(rate[1 + c]),
+                        best(rate[0]) / best(rate[1 + c]), median(rate[0]) / median(rate[1 + c]));
+    std::printf("\n");
+}
+
 void run_model(const std::string& name, const TetModel& lattice, double lattice_seconds, double h,
-               const std::function<void(Row&, const TetModel&)>& extra, const CgalRun& cgal) {
+               const std::function<void(Row&, const TetModel&)>& extra, const CgalRun& cgal,
+               const std::function<double(std::size_t&)>& rerun) {
     std::vector<Row> rows;
     auto add = [&rows](const Row& r) {
         print(stderr, r);
@@ -369,6 +410,9 @@ void run_model(const std::string& name, const TetModel& lattice, double lattice_
         for (int c = 0; c < 2; ++c)
             if (ref[c] >= 0)
                 for (Row& r : rows) r.vs_cgal[c] = r.tets_per_second() / rows[ref[c]].tets_per_second();
+        for (const Row& r : rows) print(stdout, r);
+        if (const char* e = std::getenv("BENCH_REPEAT")) repeat_rates(name, std::max(1, std::atoi(e)), rerun, cgal, rows, ref);
+        return;
     }
     for (const Row& r : rows) print(stdout, r);
 }
@@ -454,7 +498,12 @@ int main(int argc, char** argv) {
         }, cgal_runner([](const Vec3& p) {
             const double r = length(p);  // crust 1, mantle 2, core 3, 0 outside
             return r < 0.5 ? 3 : (r < 0.8 ? 2 : (r < 1.0 ? 1 : 0));
-        }, ss.grid, scene.materials, 0.0));
+        }, ss.grid, scene.materials, 0.0), [&](std::size_t& tets) {
+            auto t1 = std::chrono::steady_clock::now();
+            SampledScene again = sample_scene(scene, so);
+            tets = mesh_lattice(again, scene.materials, lo).tets.size();
+            return seconds_since(t1);
+        });
     }
 
     // --- layered armadillo -----------------------------------------------------
@@ -499,7 +548,13 @@ int main(int argc, char** argv) {
                      const double d = field->eval(p);
                      return d > 0 ? 0 : (d > -skin ? 1 : 2);
                  }, ss.grid, scene.materials, 0.0)
-               : cgal_runner(sampled_label(ss.grid, ss.volumes[0]), ss.grid, scene.materials, sample_seconds));
+               : cgal_runner(sampled_label(ss.grid, ss.volumes[0]), ss.grid, scene.materials, sample_seconds),
+           [&](std::size_t& tets) {
+               auto t1 = std::chrono::steady_clock::now();
+               SampledScene again = sample_scene(scene, so);
+               tets = mesh_lattice(again, scene.materials, lo).tets.size();
+               return seconds_since(t1);
+           });
     } else {
         if (arm_cells > 0) std::printf("(armadillo skipped: %s not found)\n", arm.c_str());
     }
