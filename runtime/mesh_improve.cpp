@@ -16,7 +16,6 @@ namespace strata {
 
 namespace {
 
-using improve::kTetEdges;
 using improve::MeshWork;
 
 double min_quality(const MeshWork& w) {

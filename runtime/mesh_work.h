@@ -190,8 +190,6 @@ private:
     std::unordered_map<int32_t, Vec3> moved_;     // original positions of vertices moved
 };
 
-// The six edges of a tet as local vertex pairs.
-inline constexpr int kTetEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 inline std::array<int32_t, 3> sorted3(int32_t a, int32_t b, int32_t c) {
     if (a > b) std::swap(a, b);

@@ -24,7 +24,7 @@ std::vector<uint64_t> range_edges(const std::vector<detail::TetChunk>& chunks, i
         for (std::size_t i = 0; i < ch.tets.size(); ++i) {
             if (ch.tag[i] != tag) continue;
             const Tet& t = ch.tets[i];
-            for (const auto& e : detail::kTetEdges) out.push_back(detail::edge_key(t[e[0]], t[e[1]]));
+            for (const auto& e : kTetEdges) out.push_back(detail::edge_key(t[e[0]], t[e[1]]));
         }
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());

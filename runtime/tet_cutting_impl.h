@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "runtime/tet_model.h"
+
 namespace strata::detail {
 
-inline constexpr int kTetEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+// kTetEdges (runtime/tet_model.h) numbers the edges; kEdgeOf[a][b] is the edge a-b.
 inline constexpr int kEdgeOf[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
 
 // Barycentric coordinates (times two) of the local codes: 0..3 the parent's

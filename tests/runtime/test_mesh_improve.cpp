@@ -692,7 +692,7 @@ TEST(SliverRepair, AFoldedInterfaceSliverTakesItsNeighboursMaterial) {
     // now one material around b-d: the 3-2 flip there removes the sliver
     int e = -1;
     for (int k = 0; k < 6; ++k) {
-        const int32_t x = w.tets[sliver][improve::kTetEdges[k][0]], y = w.tets[sliver][improve::kTetEdges[k][1]];
+        const int32_t x = w.tets[sliver][kTetEdges[k][0]], y = w.tets[sliver][kTetEdges[k][1]];
         if (std::minmax(x, y) == std::minmax(int32_t(1), int32_t(3))) e = k;
     }
     ASSERT_GE(e, 0);
