@@ -323,6 +323,21 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
     }
 }
 
+// The largest `resolution = N` written in a volume value (on a volume, or
+// on a surface_mesh it reads), to point a diagnostic at; null if none.
+const DValue* resolution_setting(const DValue& value) {
+    const Node* node = as_node(value);
+    if (!node) return nullptr;
+    const DValue* best = nullptr;
+    auto consider = [&](const DValue* d) {
+        if (d && d->is_number() && (!best || d->as_number() > best->as_number())) best = d;
+    };
+    if (node->builtin == "volume" || node->builtin == "surface_mesh") consider(node->arg("resolution"));
+    for (const auto& [key, arg] : node->args)
+        if (as_node(arg)) consider(resolution_setting(arg));
+    return best;
+}
+
 const TetModel& Realizer::model(const DValue& value, const std::string& name) {
     const Node& node = require_node(value, "volume");
     auto it = model_cache_.find(&node);
@@ -336,13 +351,31 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         scene.precedence = volumes(value);
         scene.materials = materials_;
         SamplingOptions sampling;
-        if (options_.resolution > 0) sampling.resolution = options_.resolution;
+        if (options_.resolution > 0) {
+            sampling.resolution = options_.resolution;
+            // a volume's own resolution wins (sample_scene): say so, or
+            // --resolution silently does nothing
+            int set = 0;
+            for (const LayeredVolume& v : scene.precedence)
+                if (v.resolution) set = std::max(set, *v.resolution);
+            if (set > 0 && set != options_.resolution) {
+                const DValue* at = resolution_setting(value);
+                diags_.warning(at ? at->range : node.range,
+                               "this resolution = " + std::to_string(set) + " overrides --resolution " +
+                                   std::to_string(options_.resolution) +
+                                   " (the scene is sampled at the largest resolution its volumes set; remove it for "
+                                   "--resolution to apply)");
+            }
+        }
         sampling.max_memory = options_.max_memory;
         SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
         warn_thin_layers(scene, sampled.grid.h);
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
         lattice.adaptive = mesher_of(node) == "adaptive";
+        if (lattice.adaptive && options_.lattice == "five")
+            diags_.warning(node.range, "--lattice five has no effect with mesher = adaptive, whose lattice is graded "
+                                       "(Kuhn tets, BCC cells at the interfaces)");
         if (options_.lattice == "five") lattice.kind = LatticeKind::Five;
         if (options_.lattice == "bcc") lattice.kind = LatticeKind::Bcc;
         LatticeStats stats;
