@@ -2,7 +2,9 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "runtime/convex_hull.h"
 #include "runtime/errors.h"
@@ -45,9 +47,20 @@ TriangleMesh convex_hull(const std::vector<Vec3>& points, const std::string& nam
                                                     "; their convex hull has no volume");
     CGAL::Surface_mesh<Point> hull;
     CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
+    // convex_hull_3 orders its vertices and faces by a random sequence
+    // (CGAL's default random, shared with every other CGAL call in the
+    // process), so the same points gave hulls in different orders from run
+    // to run, and the models built on them differed. Canonical order:
+    // vertices sorted by coordinates, each triangle started at its smallest
+    // vertex (orientation kept), triangles sorted.
+    std::vector<typename CGAL::Surface_mesh<Point>::Vertex_index> verts(hull.vertices().begin(), hull.vertices().end());
+    std::sort(verts.begin(), verts.end(), [&](auto a, auto b) {
+        const Point &p = hull.point(a), &q = hull.point(b);
+        return std::make_tuple(p.x(), p.y(), p.z()) < std::make_tuple(q.x(), q.y(), q.z());
+    });
     TriangleMesh out;
     std::vector<int> index(hull.number_of_vertices() + hull.number_of_removed_vertices(), -1);
-    for (auto v : hull.vertices()) {
+    for (auto v : verts) {
         index[v.idx()] = static_cast<int>(out.vertices.size());
         const Point& p = hull.point(v);
         out.vertices.push_back({p.x(), p.y(), p.z()});
@@ -55,8 +68,11 @@ TriangleMesh convex_hull(const std::vector<Vec3>& points, const std::string& nam
     for (auto f : hull.faces()) {
         std::vector<int> poly;
         for (auto v : CGAL::vertices_around_face(hull.halfedge(f), hull)) poly.push_back(index[v.idx()]);
+        std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
         for (std::size_t k = 1; k + 1 < poly.size(); ++k) out.triangles.push_back({poly[0], poly[k], poly[k + 1]});
     }
+    for (auto& t : out.triangles) std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    std::sort(out.triangles.begin(), out.triangles.end());
     // convex_hull_3 orients faces outward; keep that invariant explicit.
     if (out.signed_volume() < 0) out.flip_orientation();
     return out;

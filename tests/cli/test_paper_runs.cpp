@@ -68,6 +68,29 @@ INSTANTIATE_TEST_SUITE_P(Scripts, PaperRuns,
                              return n.substr(0, n.find('.'));
                          });
 
+// The bronze cat's mould is a convex hull (CGAL), built after the cat's
+// mesh field. The hull's order followed CGAL's process-wide random
+// sequence, and the model differed from run to run (vertex counts by a few
+// in 106 k). Three runs, at 1, 2 and 2 threads, write the same bytes.
+TEST(PaperRuns, BronzeCatIsTheSameEveryRunAndForAnyThreadCount) {
+    if (shared_data().empty()) GTEST_SKIP() << "bronze_cat.vol needs ../shared/data/meshes, which is absent";
+    const fs::path script = fs::path(STRATA_SOURCE_DIR) / "scripts" / "paper" / "bronze_cat.vol";
+    const std::string include = "-I '" + (shared_data() / "meshes").string() + "' ";
+    auto dir = temp_dir("paper-determinism");
+    std::string first;
+    for (const char* run : {"a --threads 1", "b --threads 2", "c --threads 2"}) {
+        const std::string name(run, 1);
+        auto r = run_strata("run " + include + "'" + script.string() + "' -o " + name + ".vtu --resolution 32 -q" +
+                                std::string(run + 1),
+                            dir);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const std::string bytes = read_file(dir / (name + ".vtu"));
+        ASSERT_FALSE(bytes.empty());
+        if (first.empty()) first = bytes;
+        else EXPECT_TRUE(bytes == first) << name << ".vtu differs from a.vtu";
+    }
+}
+
 // Every script in the folder is listed above (a new one must be added).
 TEST(PaperRuns, EveryScriptIsCovered) {
     int count = 0;

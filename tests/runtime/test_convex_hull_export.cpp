@@ -2,6 +2,7 @@
 // and the OpenVDB level-set export read back through OpenVDB.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -27,6 +28,31 @@ TEST(ConvexHull, CubeCornersWithInteriorPoints) {
     EXPECT_EQ(hull.num_triangles(), 12u);
     EXPECT_NEAR(hull.signed_volume(), 1.0, 1e-12);
     EXPECT_TRUE(analyze_defects(hull).closed_manifold());
+}
+
+// convex_hull_3 orders its output by CGAL's process-wide random sequence,
+// so a hull used to come out in a different order whenever other CGAL work
+// ran first (the bronze cat's model differed from run to run). The output
+// is canonical: the same mesh, vertex for vertex, for any order of the
+// points, and still closed, outward and exact.
+TEST(ConvexHull, TheSameMeshForAnyOrderOfThePoints) {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> g(0.0, 1.0);
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 400; ++i) {
+        Vec3 p{g(rng), g(rng), g(rng)};
+        pts.push_back(p * (1.0 / length(p)) * (i % 3 == 0 ? 0.8 : 1.0));  // on and inside a unit sphere
+    }
+    const TriangleMesh first = convex_hull(pts);
+    EXPECT_TRUE(analyze_defects(first).closed_manifold());
+    EXPECT_GT(first.signed_volume(), 0.0);
+    for (int round = 0; round < 4; ++round) {
+        std::shuffle(pts.begin(), pts.end(), rng);
+        const TriangleMesh again = convex_hull(pts);
+        ASSERT_EQ(again.vertices.size(), first.vertices.size());
+        for (std::size_t i = 0; i < first.vertices.size(); ++i) EXPECT_EQ(again.vertices[i], first.vertices[i]) << i;
+        EXPECT_EQ(again.triangles, first.triangles) << "round " << round;
+    }
 }
 
 TEST(ConvexHull, DegenerateInputIsBadInput) {
