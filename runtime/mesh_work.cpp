@@ -159,6 +159,8 @@ MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
     }
     vstamp.assign(pos.size(), 0);
     tried.assign(nt, 0);
+    smooth_failed_.assign(pos.size(), 0);
+    smooth_failed_tol_.assign(pos.size(), 0.0);
 
     // The original interfaces: faces between materials and on the outer
     // boundary, each once (from its lower-id tet), named tet * 4 + face and

@@ -150,6 +150,13 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
+    // A smoothing of v that failed for local reasons only (no position
+    // refused by the volume budget, which depends on the whole mesh) fails
+    // again until something in v's star changes (vstamp[v] moves on) or the
+    // interface tolerance does: the clock and tolerance of that failure
+    // (0: none). The loops try each vertex once per tet around it.
+    std::vector<uint32_t> smooth_failed_;
+    std::vector<double> smooth_failed_tol_;
     // Relabelling (runtime/tet_relabel.cpp): may tet t, every vertex on an
     // interface, take material m from a face neighbour (interface faces
     // within tolerance, volumes within budget)? set_material makes the

@@ -24,6 +24,7 @@ namespace strata::improve {
 
 bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     if (star(v).empty()) return false;
+    if (smooth_failed_[v] != 0 && vstamp[v] <= smooth_failed_[v] && smooth_failed_tol_[v] == tol) return false;
     // A move must raise the minimum quality around by smooth_gain (0.01 of
     // 10 improving, 0.001 degrees repairing): tinier gains cost whole
     // cascades of re-tries for nothing visible.
@@ -90,14 +91,20 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
 
     // Evaluates v at p: the star's minimum quality, or -1 if p is refused.
     std::vector<std::pair<MaterialId, double>> delta;
+    bool budget_refused = false;
+    // scores[i]: order[i]'s score at the last point evaluate() accepted
+    // (the ascent below starts its next step from there)
+    std::vector<double> scores(order.size()), trial(order.size());
     auto evaluate = [&](const Vec3& p, double need) {
         pos[v] = p;
         double after = INFINITY;
         delta.clear();
-        for (int32_t t : order) {
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            const int32_t t = order[i];
             const double vol = volume(tets[t]);
             if (!(vol > vol_eps)) return -1.0;
-            after = std::min(after, score(tets[t]));
+            trial[i] = score(tets[t]);
+            after = std::min(after, trial[i]);
             if (!(after > need)) return -1.0;
         }
         if (surface) {
@@ -108,7 +115,10 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
                 pos[v] = p;
                 delta.push_back({mat[t], vol - vol0});
             }
-            if (!volume_ok(delta)) return -1.0;
+            if (!volume_ok(delta)) {
+                budget_refused = true;
+                return -1.0;
+            }
             double dv = INFINITY;
             for (const IFace& f : faces) {
                 std::array<Vec3, 3> n{pos[f.v[0]], pos[f.v[1]], pos[f.v[2]]}, o = n;
@@ -119,6 +129,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
             }
             if (dv > tol * h) return -1.0;
         }
+        scores.swap(trial);
         return after;
     };
     // Volume-preserving placement: each tet's volume is affine in v's
@@ -178,10 +189,16 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         normal = normalize(normal);
         for (int iter = 0; iter < 3; ++iter) {
             pos[v] = cur;
-            int32_t worst = star(v)[0];
-            double worst_q = quality_at(worst);
-            for (int32_t t : star(v))
-                if (const double q = quality_at(t); q < worst_q) worst = t, worst_q = q;
+            // the worst tet at cur: scored afresh at the start (the cached
+            // quality may differ in the last bits: repair's is computed from
+            // the dihedral extremes), then the scores of the step that moved
+            // there (the same values)
+            int32_t worst = -1;
+            double worst_q = INFINITY;
+            for (std::size_t i = 0; i < order.size(); ++i)
+                if (const double q = iter == 0 ? score(tets[order[i]]) : scores[i];
+                    worst < 0 || q < worst_q || (q == worst_q && order[i] < worst))
+                    worst = order[i], worst_q = q;
             const double eps = 1e-3 * h;
             Vec3 grad;
             for (int i = 0; i < 3; ++i) {
@@ -212,6 +229,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     }
     if (!(best_q > before)) {
         pos[v] = old;
+        if (!budget_refused) smooth_failed_[v] = clock, smooth_failed_tol_[v] = tol;
         return false;
     }
     // re-evaluate at the chosen point for its volume deltas, then commit
