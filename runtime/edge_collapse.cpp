@@ -117,6 +117,10 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     }
     // not below the minimum before (or, simplifying, below the floor)
     if (moved.empty() || after < std::min(before, collapse_floor) || !(after > before + collapse_gain)) return false;
+    // The volume budget, before the costlier link condition: simplifying,
+    // 99 % of the interface collapses that get this far fail here (a
+    // 16-cell sphere: 495 k of 499 k) once the drift nears its tolerance.
+    if (!vlabels.empty() && !volume_ok(delta)) return false;
 
     // --- topology: the link condition in every region around v ------------
     star_faces(w, sw);
@@ -196,7 +200,6 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
 
     // --- interfaces: the changed triangles stay near the original ---------
     if (!vlabels.empty()) {
-        if (!volume_ok(delta)) return false;
         // An edge far below h (a cut through a lattice vertex leaves clusters
         // of nearly coincident vertices) has triangles whose normals are
         // rounding noise: only the distances are checked there.
