@@ -117,10 +117,15 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     }
     // not below the minimum before (or, simplifying, below the floor)
     if (moved.empty() || after < std::min(before, collapse_floor) || !(after > before + collapse_gain)) return false;
-    // The volume budget, before the costlier link condition: simplifying,
-    // 99 % of the interface collapses that get this far fail here (a
-    // 16-cell sphere: 495 k of 499 k) once the drift nears its tolerance.
-    if (!vlabels.empty() && !volume_ok(delta)) return false;
+    // The volume budget, before the costlier link condition (simplifying a
+    // 16-cell sphere, 495 k of the 499 k interface collapses that got this
+    // far failed it once the drift neared its tolerance). Over budget, a
+    // collapse on one interface may still pass with w placed to give the
+    // volume back (below): then only that placement is allowed. (The plain
+    // delta used to be checked first, so such collapses were never placed.)
+    const bool can_place = vlabels.size() == 1 && opt.collapse_preserve_volume;
+    const bool plain_within_budget = vlabels.empty() || volume_ok(delta);
+    if (!plain_within_budget && !can_place) return false;
 
     // --- topology: the link condition in every region around v ------------
     star_faces(w, sw);
@@ -221,7 +226,8 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
 
     // --- volume-preserving placement of w (optional) -----------------------
     Vec3 w_to = pos[w];
-    if (vlabels.size() == 1 && opt.collapse_preserve_volume) place_for_volume(v, w, vlabels[0], moved, moved_mat, before, delta, w_to);
+    if (can_place && !place_for_volume(v, w, vlabels[0], moved, moved_mat, before, delta, w_to) && !plain_within_budget)
+        return false;
 
     // --- apply ------------------------------------------------------------
     ++clock;

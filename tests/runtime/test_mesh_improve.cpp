@@ -624,6 +624,73 @@ TEST(SliverRepair, InterfaceCollapsesKeepMaterialVolumes) {
 }
 
 
+// A collapse on one interface whose plain volume change is over budget
+// passes when w can be placed to give the volume back (with
+// collapse_preserve_volume), and only then: the budget used to be checked
+// on the plain change first, so such collapses were never placed.
+TEST(SliverRepair, OverBudgetCollapsesPassWhenPlacementGivesTheVolumeBack) {
+    TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
+    std::vector<std::pair<int32_t, int32_t>> edges;
+    {
+        improve::MeshWork w(lattice, repair_options());
+        std::vector<improve::Label> lv, lw;
+        for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && edges.size() < 400; ++v) {
+            w.labels_of(v, lv);
+            if (lv.size() != 1) continue;
+            for (int32_t t : w.star(v))
+                for (int32_t x : w.tets[t]) {
+                    if (x == v) continue;
+                    w.labels_of(x, lw);
+                    if (lw == lv) edges.push_back({v, x});
+                }
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    auto volumes = [](const improve::MeshWork& w) {
+        std::vector<double> vol(3, 0.0);
+        for (std::size_t t = 0; t < w.tets.size(); ++t)
+            if (w.alive[t]) vol[w.mat[t]] += w.volume(w.tets[t]);
+        return vol;
+    };
+    int placed = 0;
+    for (const auto& [v, x] : edges) {
+        // the plain collapse's relative change, with no budget in the way
+        double change = 0;
+        {
+            TetModel m = lattice;
+            ImproveOptions o = repair_options();
+            o.volume_tolerance = o.max_volume_tolerance = 1.0;
+            improve::MeshWork w(m, o);
+            const auto before = volumes(w);
+            ImproveStats st;
+            if (!w.try_collapse(v, x, st)) continue;
+            const auto after = volumes(w);
+            for (int k = 0; k < 3; ++k) change = std::max(change, std::abs(after[k] - before[k]) / before[k]);
+        }
+        if (!(change > 1e-9)) continue;
+        ImproveOptions o = repair_options();
+        o.volume_tolerance = o.max_volume_tolerance = 0.5 * change;  // the plain collapse is over budget
+        bool ok[2] = {false, false};
+        for (int preserve = 0; preserve < 2; ++preserve) {
+            TetModel m = lattice;
+            o.collapse_preserve_volume = preserve;
+            improve::MeshWork w(m, o);
+            const auto before = volumes(w);
+            ImproveStats st;
+            ok[preserve] = w.try_collapse(v, x, st);
+            if (ok[preserve]) {
+                const auto after = volumes(w);
+                for (int k = 0; k < 3; ++k)
+                    EXPECT_LE(std::abs(after[k] - before[k]), 0.5 * change * before[k] + 1e-15) << "material " << k;
+            }
+        }
+        EXPECT_FALSE(ok[0]) << "a collapse over budget passed without placement";
+        placed += ok[1];
+    }
+    EXPECT_GE(placed, 5);
+}
+
 // An interface folded through a sliver: a unit square a b c d with d
 // raised by delta, a sliver (a, b, c, d) of material 1 between the cone
 // from P above (material 0, over the square's upper triangulation a b d,
