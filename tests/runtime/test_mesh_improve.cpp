@@ -564,29 +564,33 @@ TEST(SliverRepair, WavyThinLayersStayConforming) {
     }
 }
 
+// Interface edges of a model (both ends on the same single interface),
+// from the vertices in id order until about 400 are found, sorted.
+std::vector<std::pair<int32_t, int32_t>> single_interface_edges(TetModel& model) {
+    std::vector<std::pair<int32_t, int32_t>> edges;
+    improve::MeshWork w(model, repair_options());  // copies the model's arrays
+    std::vector<improve::Label> lv, lw;
+    for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && edges.size() < 400; ++v) {
+        w.labels_of(v, lv);
+        if (lv.size() != 1) continue;
+        for (int32_t t : w.star(v))
+            for (int32_t x : w.tets[t]) {
+                if (x == v) continue;
+                w.labels_of(x, lw);
+                if (lw == lv) edges.push_back({v, x});
+            }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    return edges;
+}
+
 // Volume-preserving collapses: collapsing v -> w along an interface moves
 // w so that every material keeps its volume (to rounding), unless the moved
 // w fails a check, when w stays and the collapse is the plain one.
 TEST(SliverRepair, InterfaceCollapsesKeepMaterialVolumes) {
     TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
-    // interface edges: both ends on the same single interface
-    std::vector<std::pair<int32_t, int32_t>> edges;
-    {
-        improve::MeshWork w(lattice, repair_options());
-        std::vector<improve::Label> lv, lw;
-        for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && edges.size() < 400; ++v) {
-            w.labels_of(v, lv);
-            if (lv.size() != 1) continue;
-            for (int32_t t : w.star(v))
-                for (int32_t x : w.tets[t]) {
-                    if (x == v) continue;
-                    w.labels_of(x, lw);
-                    if (lw == lv) edges.push_back({v, x});
-                }
-        }
-    }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const auto edges = single_interface_edges(lattice);
     int kept = 0, plain = 0;
     for (const auto& [v, x] : edges) {
         std::vector<double> change[2];
@@ -630,23 +634,7 @@ TEST(SliverRepair, InterfaceCollapsesKeepMaterialVolumes) {
 // on the plain change first, so such collapses were never placed.
 TEST(SliverRepair, OverBudgetCollapsesPassWhenPlacementGivesTheVolumeBack) {
     TetModel lattice = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
-    std::vector<std::pair<int32_t, int32_t>> edges;
-    {
-        improve::MeshWork w(lattice, repair_options());
-        std::vector<improve::Label> lv, lw;
-        for (int32_t v = 0; v < static_cast<int32_t>(w.pos.size()) && edges.size() < 400; ++v) {
-            w.labels_of(v, lv);
-            if (lv.size() != 1) continue;
-            for (int32_t t : w.star(v))
-                for (int32_t x : w.tets[t]) {
-                    if (x == v) continue;
-                    w.labels_of(x, lw);
-                    if (lw == lv) edges.push_back({v, x});
-                }
-        }
-    }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const auto edges = single_interface_edges(lattice);
     auto volumes = [](const improve::MeshWork& w) {
         std::vector<double> vol(3, 0.0);
         for (std::size_t t = 0; t < w.tets.size(); ++t)
