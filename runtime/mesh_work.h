@@ -150,17 +150,11 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
-    // A smoothing of v that failed for local reasons only (no position
-    // refused by the volume budget, which depends on the whole mesh) fails
-    // again until something in v's star changes (vstamp[v] moves on) or the
-    // interface tolerance does: the clock and tolerance of that failure
-    // (0: none). The loops try each vertex once per tet around it.
-    std::vector<uint32_t> smooth_failed_;
-    std::vector<double> smooth_failed_tol_;
     // Relabelling (runtime/tet_relabel.cpp): may tet t, every vertex on an
-    // interface, take material m from a face neighbour (interface faces
-    // within tolerance, volumes within budget)? set_material makes the
-    // change (p: the tet's parameters after it, when the model has them).
+    // interface, take material m from a face neighbour (the interface moved
+    // within max_interface_tolerance * h, volumes within budget)?
+    // set_material makes the change (p: the tet's parameters after it, when
+    // the model has them).
     bool relabel_ok(int32_t t, MaterialId m) const;
     void set_material(int32_t t, MaterialId m, const TetParams* p);
     int32_t face_neighbour(int32_t t, int f) const;  // the tet across face f, or -1
@@ -195,8 +189,14 @@ private:
     const std::vector<std::array<int32_t, 4>>* nb0_ = nullptr;  // the input's face neighbours
     std::vector<std::array<int32_t, 4>> own_nb_;  // ... when the model had none
     std::unordered_map<int32_t, Vec3> moved_;     // original positions of vertices moved
+    // A smoothing of v that failed for local reasons only (no position
+    // refused by the volume budget, which depends on the whole mesh) fails
+    // again until something in v's star changes (vstamp[v] moves on) or the
+    // interface tolerance does: the clock and tolerance of that failure
+    // (0: none). The loops try each vertex once per tet around it.
+    std::vector<uint32_t> smooth_failed_;
+    std::vector<double> smooth_failed_tol_;
 };
-
 
 inline std::array<int32_t, 3> sorted3(int32_t a, int32_t b, int32_t c) {
     if (a > b) std::swap(a, b);

@@ -37,9 +37,7 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
 bool MeshWork::try_face_flip(int32_t t, int f, ImproveStats& st) {
     const Tet k = tets[t];
     const int32_t a = k[kTetFaces[f][0]], b = k[kTetFaces[f][1]], c = k[kTetFaces[f][2]], d = k[f];
-    int32_t t1 = -1;
-    for (int32_t s : star(a))
-        if (s != t && tet_has(tets[s], b) && tet_has(tets[s], c)) t1 = s;
+    const int32_t t1 = face_neighbour(t, f);
     if (t1 < 0 || mat[t1] != mat[t]) return false;
     int32_t e = -1;
     for (int32_t x : tets[t1])
