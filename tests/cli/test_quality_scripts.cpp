@@ -66,6 +66,22 @@ PaperRun run_paper_script(const std::string& name, const std::string& options = 
     return out;
 }
 
+// The armadillo (../shared/data) in a SKIN layer of the given thickness
+// over FLESH, with the volume's other settings; and the -I option that
+// finds the mesh.
+std::string layered_armadillo(const std::string& skin, const std::string& settings) {
+    return "SKIN = material { }\nFLESH = material { }\n"
+           "ARMADILLO = volume {\n"
+           "  distance_field = surface_mesh { file = \"armadillo.obj\" }\n"
+           "  layers = { interior_layer { material = SKIN thickness = " +
+           skin +
+           " }\n"
+           "             interior_layer { material = FLESH thickness = fill } }\n"
+           "  " +
+           settings + "\n}\n";
+}
+std::string shared_meshes_option() { return "-I '" + (shared_data() / "meshes").string() + "' "; }
+
 TEST(QualityScripts, DemoCandyMeetsTheAngleGoals) {
     auto dir = temp_dir("quality-candy");
     const std::string demo = (fs::path(STRATA_SOURCE_DIR) / "scripts" / "demo.vol").string();
@@ -112,14 +128,8 @@ TEST(QualityScripts, LumpyCandyMeetsTheAngleGoals) {
 TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo");
-    write_file(dir / "arm.vol",
-               "SKIN = material { }\nFLESH = material { }\n"
-               "ARMADILLO = volume {\n"
-               "  distance_field = surface_mesh { file = \"armadillo.obj\" }\n"
-               "  layers = { interior_layer { material = SKIN thickness = 0.05 }\n"
-               "             interior_layer { material = FLESH thickness = fill } }\n"
-               "  resolution = 48\n}\n");
-    const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
+    write_file(dir / "arm.vol", layered_armadillo("0.05", "resolution = 48"));
+    const std::string inc = shared_meshes_option();
     const auto [plain, rep] = run_plain_and_repaired(dir, inc + "arm.vol");
     EXPECT_TRUE(plain.conforming);
     EXPECT_TRUE(rep.conforming);
@@ -139,15 +149,8 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     // neighbours' material (runtime/tet_relabel.cpp).
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo-adaptive");
-    write_file(dir / "arm.vol",
-               "SKIN = material { }\nFLESH = material { }\n"
-               "ARMADILLO = volume {\n"
-               "  distance_field = surface_mesh { file = \"armadillo.obj\" }\n"
-               "  layers = { interior_layer { material = SKIN thickness = 0.04 }\n"
-               "             interior_layer { material = FLESH thickness = fill } }\n"
-               "  resolution = 144\n"
-               "  mesher = adaptive accuracy = 0.0014\n}\n");
-    const std::string inc = "-I '" + (shared_data() / "meshes").string() + "' ";
+    write_file(dir / "arm.vol", layered_armadillo("0.04", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));
+    const std::string inc = shared_meshes_option();
     auto r = run_strata("run " + inc + "arm.vol -o m.vtu -v", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
