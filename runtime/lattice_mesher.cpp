@@ -623,6 +623,13 @@ void Mesher::generate_adaptive_tets() {
     GradedLatticeStats gs;
     std::vector<Tet> tets = graded_lattice_tets(
         g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
+    const double bytes = static_cast<double>(tets.size()) * kBytesPerLatticeTet;
+    if (opt_.max_memory > 0 && bytes > static_cast<double>(opt_.max_memory))
+        throw RuntimeError(ErrorKind::Resource,
+                           "the adaptive lattice has " + std::to_string(tets.size()) + " tets, which need about " +
+                               format_bytes(bytes) + " to cut, more than --max-memory " +
+                               format_bytes(static_cast<double>(opt_.max_memory)) +
+                               "; raise accuracy, lower --resolution or raise --max-memory");
     if (opt_.adaptive_bcc) {
         // cells a level crosses (by their corners' samples)
         auto crossed = [&](int i, int j, int k) {

@@ -80,6 +80,11 @@ struct LatticeOptions {
     // of its tets on nested spheres at 96 cells (bench/bench_adaptive.cpp);
     // coarsened interfaces (Kuhn tets) cost more tets at equal error.
     double adaptive_accuracy = 0;
+    // Adaptive: refuse (RuntimeError, Resource) before cutting when the
+    // graded lattice's tets would need more than this many bytes
+    // (kBytesPerLatticeTet each); 0 = unchecked. sample_scene cannot
+    // estimate them (SamplingOptions::tets_per_cell).
+    std::size_t max_memory = 0;
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;

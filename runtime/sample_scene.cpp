@@ -14,7 +14,6 @@
 #include "runtime/velocity_field.h"
 
 namespace strata {
-namespace {
 
 std::string format_bytes(double bytes) {
     const double gb = 1024.0 * 1024.0 * 1024.0, mb = 1024.0 * 1024.0;
@@ -28,8 +27,6 @@ std::string format_bytes(double bytes) {
     }
     return buf;
 }
-
-}  // namespace
 
 SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
     if (scene.precedence.empty()) throw RuntimeError(ErrorKind::BadInput, "the scene has no volumes to sample");
@@ -71,10 +68,11 @@ SampledScene sample_scene(const Scene& scene, const SamplingOptions& options) {
     double cx = count(gs.x), cy = count(gs.y), cz = count(gs.z);
 
     // Memory: the samples of every volume, fast marching's working copy for
-    // one field at a time, and the mesher's tetrahedra (about 5 per cell at
-    // 120 bytes each), estimated before anything is allocated.
+    // one field at a time, and the mesher's tetrahedra (tets_per_cell),
+    // estimated before anything is allocated.
     double vertices = cx * cy * cz, cells = (cx - 1) * (cy - 1) * (cz - 1);
-    double bytes = vertices * 4.0 * static_cast<double>(scene.precedence.size()) + vertices * 12.0 + cells * 5 * 120.0;
+    double bytes = vertices * 4.0 * static_cast<double>(scene.precedence.size()) + vertices * 12.0 +
+                   cells * std::max(0.0, options.tets_per_cell) * kBytesPerLatticeTet;
     if (bytes > static_cast<double>(options.max_memory) || vertices > 4.0e9) {
         std::ostringstream m;
         m << "sampling the scene on a " << static_cast<long long>(cx) << " x " << static_cast<long long>(cy) << " x "

@@ -27,7 +27,20 @@ struct SamplingOptions {
     int resolution = 64;  // cells along the longest axis, unless a volume sets its own (the largest wins)
     double margin_cells = 3.0;  // grown beyond bounds + exterior stack, in cells
     std::size_t max_memory = std::size_t(8) << 30;  // bytes; refuse above, with an error naming the estimate
+    // The mesher's tets per lattice cell, for the estimate (the uniform
+    // lattices': about 5 a cell once air is dropped). The adaptive lattice's
+    // count depends on its interfaces and accuracy (at 288 cells the layered
+    // armadillo used 322 MB where 5 a cell estimates 9.4 GB), so it passes 0
+    // and checks its own count against LatticeOptions::max_memory instead.
+    double tets_per_cell = 5.0;
 };
+
+// Bytes a background tet costs through cutting and assembly, for the
+// estimates above and in the adaptive mesher.
+constexpr double kBytesPerLatticeTet = 120.0;
+
+// "512 MB", "2 GB", "9.4 GB": for the memory errors.
+std::string format_bytes(double bytes);
 
 // Chooses the grid (the union of the volumes' bounds grown by their exterior
 // stacks and the margin), estimates memory, and samples every field.

@@ -368,11 +368,14 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
             }
         }
         sampling.max_memory = options_.max_memory;
+        const bool adaptive = mesher_of(node) == "adaptive";
+        if (adaptive) sampling.tets_per_cell = 0;  // mesh_lattice checks the graded lattice's own count
         SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
         warn_thin_layers(scene, sampled.grid.h);
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
-        lattice.adaptive = mesher_of(node) == "adaptive";
+        lattice.adaptive = adaptive;
+        lattice.max_memory = options_.max_memory;
         if (lattice.adaptive && options_.lattice == "five")
             diags_.warning(node.range, "--lattice five has no effect with mesher = adaptive, whose lattice is graded "
                                        "(Kuhn tets, BCC cells at the interfaces)");

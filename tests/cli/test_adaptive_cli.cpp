@@ -61,3 +61,38 @@ TEST(AdaptiveCli, MaterialAccuracyZeroRefinesOnlyThatMaterialsInterfaces) {
 }
 
 }  // namespace
+
+// The memory estimate made before sampling assumes the uniform lattice's
+// tets (5 a cell); the adaptive lattice makes far fewer where nothing
+// crosses, so it is checked on its own count instead: a run the uniform
+// estimate refuses passes, and a budget under the adaptive lattice's own
+// need is refused before cutting, located, with nothing written.
+TEST(AdaptiveCli, TheMemoryBudgetIsCheckedAgainstTheAdaptiveLatticesOwnTets) {
+    auto dir = temp_dir("adaptive-memory");
+    auto script = [](const std::string& mesher) {
+        return "M = material { }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = M thickness = fill } }\n"
+               "  mesher = " + mesher + " }\n";
+    };
+    write_file(dir / "uniform.vol", script("lattice"));
+    write_file(dir / "adaptive.vol", script("adaptive"));
+    // 60 cells: 66^3 samples (a few MB); the uniform estimate is ~170 MB
+    auto u = run_strata("run uniform.vol -o u.vtu --resolution 60 --max-memory 100M -q --no-repair", dir);
+    EXPECT_EQ(u.exit_code, 65) << u.err;
+    EXPECT_NE(u.err.find("more than --max-memory 100 MB; lower --resolution or raise --max-memory"), std::string::npos)
+        << u.err;
+    auto a = run_strata("run adaptive.vol -o a.vtu --resolution 60 --max-memory 100M -q --no-repair", dir);
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const double tets = json_number(run_strata("info a.vtu --json", dir).out, "\"tets\": ([0-9]+)");
+    EXPECT_GT(tets, 100000);
+    // the samples need 5 MB, the lattice's tets (120 bytes each) about 67 MB
+    auto small = run_strata("run adaptive.vol -o s.vtu --resolution 60 --max-memory 16M -q --no-repair", dir);
+    EXPECT_EQ(small.exit_code, 65) << small.err;
+    EXPECT_TRUE(std::regex_search(
+        small.err, std::regex("^adaptive.vol:2:5: error: the adaptive lattice has [0-9]+ tets, which need about [0-9]+ MB "
+                              "to cut, more than --max-memory 16 MB; raise accuracy, lower --resolution or raise "
+                              "--max-memory\n")))
+        << small.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "s.vtu"));
+}
