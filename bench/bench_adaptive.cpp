@@ -21,6 +21,11 @@
 // On the armadillo the largest error sits at features a few cells thick
 // (fingers, ears), about half a cell at any uniform resolution; an adaptive
 // model sampled finer with `accuracy` coarsens everywhere else.
+//
+// BENCH_WARP=x: LatticeOptions::warp for every row (default 0.3).
+// BENCH_WORST=1: each time a row's largest error grows, print the point,
+// its interface, its triangle's edges (in h) and the sampled field there
+// (trilinear): is the error the samples' or the mesh's?
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -92,6 +97,8 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     const MaterialTable& mt = subject.scene.materials;
     SamplingOptions so;
     so.resolution = cells;
+    if (lo.adaptive) so.tets_per_cell = 0, lo.max_memory = so.max_memory;  // as `strata run` does
+    if (const char* w = std::getenv("BENCH_WARP")) lo.warp = std::atof(w);
     SampledScene ss = sample_scene(subject.scene, so);
     Row r;
     r.label = label;
@@ -124,6 +131,22 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
             const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
             for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0}) {
                 const double e = subject.error(p, s.a, s.b);
+                if (std::getenv("BENCH_WORST") && e > r.hausdorff)
+                {
+                    const Grid& g = ss.grid;
+                    const double q[3] = {(p.x - g.origin.x) / g.h, (p.y - g.origin.y) / g.h, (p.z - g.origin.z) / g.h};
+                    int c0[3];
+                    double f[3];
+                    for (int k = 0; k < 3; ++k) c0[k] = static_cast<int>(std::floor(q[k])), f[k] = q[k] - c0[k];
+                    double v = 0;
+                    for (int rr = 0; rr < 8; ++rr) {
+                        const int dx = rr & 1, dy = (rr >> 1) & 1, dz = (rr >> 2) & 1;
+                        v += (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]) *
+                             ss.volumes[0].values[g.index(c0[0] + dx, c0[1] + dy, c0[2] + dz)];
+                    }
+                    std::fprintf(stderr, "worst %.3g at (%.4f %.4f %.4f) iface %d|%d, edges %.2f %.2f %.2f h, sampled value %.4g\n", e, p.x, p.y, p.z, s.a, s.b,
+                                 length(a - b) / r.h, length(b - c) / r.h, length(c - a) / r.h, v);
+                }
                 r.hausdorff = std::max(r.hausdorff, e);
                 sum2 += e * e;
                 ++n;
