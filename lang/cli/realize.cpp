@@ -64,8 +64,8 @@ private:
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h);
-    void warn_thin_layers(const Scene& scene, double h);
-    void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h);
+    void warn_thin_layers(const Scene& scene, double h, bool adaptive);
+    void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h, bool adaptive);
 
     const lang::Program& program_;
     const RunOptions& options_;
@@ -98,12 +98,18 @@ LayerSpec Realizer::layer(const DValue& value, bool* interior) {
     return spec;
 }
 
+// The advice that ends the resolution hints, unless the volume already
+// uses the adaptive mesher.
+const char* adaptive_hint(bool adaptive) {
+    return adaptive ? "" : ", with `mesher = adaptive` to keep the tet count down";
+}
+
 // A layer far thinner than the lattice spacing cannot get well-shaped tets
 // (a film of 0.16 h repairs to 12..162 degrees, one of 0.06 h leaves most
 // of its tets bad): say so at the layer, with the resolution that would do,
 // before the user meets the slivers. Thicknesses under a velocity are
 // times, not distances, and are left alone.
-void Realizer::warn_thin_layers(const Scene& scene, double h) {
+void Realizer::warn_thin_layers(const Scene& scene, double h, bool adaptive) {
     constexpr double kThin = 0.1, kEnough = 0.16;  // in h
     for (const LayeredVolume& v : scene.precedence) {
         if (!v.field || is_velocity_field(*v.field)) continue;
@@ -115,9 +121,9 @@ void Realizer::warn_thin_layers(const Scene& scene, double h) {
                 char msg[400];
                 std::snprintf(msg, sizeof msg,
                               "this layer is %.3g thick, %.2g of the lattice spacing h = %.3g: its tets cannot be well "
-                              "shaped; a resolution about %.0f times finer (h <= %.3g) would do, with `mesher = "
-                              "adaptive` to keep the tet count down",
-                              l.thickness, l.thickness / h, h, std::ceil(kEnough * h / l.thickness), l.thickness / kEnough);
+                              "shaped; a resolution about %.0f times finer (h <= %.3g) would do%s",
+                              l.thickness, l.thickness / h, h, std::ceil(kEnough * h / l.thickness), l.thickness / kEnough,
+                              adaptive_hint(adaptive));
                 diags_.warning(layer_ranges_[l.origin], msg);
             }
     }
@@ -132,7 +138,8 @@ void Realizer::warn_thin_layers(const Scene& scene, double h) {
 // feature's chord along it, so a lattice finer than the ratio of a hidden
 // edge's length to its chord shows the feature on it (ProceduralFeatureStats::
 // finer: that ratio on most of the hidden edges).
-void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h) {
+void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h,
+                                    bool adaptive) {
     constexpr double kFraction = 0.005;  // of the layer's edges; see docs/language.md
     auto name = [&](MaterialId m) {
         return m >= 0 && m < materials.size() ? materials[m].name : std::string("nothing");
@@ -153,13 +160,12 @@ void Realizer::warn_hidden_features(const LatticeStats& stats, const MaterialTab
         std::snprintf(msg, sizeof msg,
                       "the material function %s gives %s in features about %.2g wide, %s h = %.3g (e.g. at (%.3g, "
                       "%.3g, %.3g)): on %.*f %% of the lattice edges in this layer it lies between two samples of %s "
-                      "and is lost there; a resolution about %.0f times finer (h <= %.3g) would resolve it, with "
-                      "`mesher = adaptive` to keep the tet count down",
+                      "and is lost there; a resolution about %.0f times finer (h <= %.3g) would resolve it%s",
                       f.function.c_str(), name(f.hidden).c_str(), f.width,
                       f.width < h ? "thinner than the lattice spacing" : "narrower than the lattice edges at spacing",
                       h, f.where.x, f.where.y, f.where.z, pct < 10 ? 1 : 0, pct, name(f.outer).c_str(),
                       // (chords are bisected to 2^-20 of an edge: a ratio a hair over an integer is that integer)
-                      std::ceil(finer - 1e-3), h / finer);
+                      std::ceil(finer - 1e-3), h / finer, adaptive_hint(adaptive));
         diags_.warning(layer_ranges_[f.origin], msg);
     }
 }
@@ -246,7 +252,7 @@ std::string Realizer::mesher_of(const Node& node) const {
 // Where repair could not reach the angle bounds, say how many tets miss
 // them, where the worst is and between which materials, and why such tets
 // stay: a simulation user needs to know before the solver does.
-void report_bad_tets(const TetModel& model, const std::string& name, double h) {
+void report_bad_tets(const TetModel& model, const std::string& name, double h, bool adaptive) {
     const BadTetSurvey s = survey_bad_tets(model, kGoodMinDihedralDeg, kGoodMaxDihedralDeg);
     if (s.worst < 0) return;
     std::string where;
@@ -261,12 +267,11 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h) {
     std::snprintf(line, sizeof line,
                   "strata: %s: %zu %s outside %g..%g degrees after repair; the worst (%.4g to %.4g "
                   "degrees) is at (%.3g, %.3g, %.3g)%s. Such tets sit where a layer is thinner than the lattice "
-                  "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them (with "
-                  "`mesher = adaptive` to keep the tet count down).",
+                  "spacing (h = %.3g) or two cuts graze each other; a finer `resolution` confines them%s.",
                   name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", kGoodMinDihedralDeg,
                   kGoodMaxDihedralDeg, s.worst_min_deg, s.worst_max_deg,
                   s.worst_centroid.x, s.worst_centroid.y,
-                  s.worst_centroid.z, where.c_str(), h);
+                  s.worst_centroid.z, where.c_str(), h, adaptive ? "" : " (with `mesher = adaptive` to keep the tet count down)");
     report_note(line);
 }
 
@@ -318,7 +323,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                             " flips, " + std::to_string(stats.collapses) + " collapses, " +
                             std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
                             " relabelled), " + std::to_string(stats.seconds) + " s");
-            if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h);
+            if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
         }
     }
 }
@@ -371,7 +376,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         const bool adaptive = mesher_of(node) == "adaptive";
         if (adaptive) sampling.tets_per_cell = 0;  // mesh_lattice checks the graded lattice's own count
         SampledScene sampled = guarded(node.range, [&] { return sample_scene(scene, sampling); });
-        warn_thin_layers(scene, sampled.grid.h);
+        warn_thin_layers(scene, sampled.grid.h, adaptive);
         LatticeOptions lattice;
         lattice.progress = options_.verbosity > 0;
         lattice.adaptive = adaptive;
@@ -383,7 +388,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         if (options_.lattice == "bcc") lattice.kind = LatticeKind::Bcc;
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
-        warn_hidden_features(stats, scene.materials, sampled.grid.h);
+        warn_hidden_features(stats, scene.materials, sampled.grid.h, adaptive);
         finish_mesh(model, node, name, sampled.grid.h);
         if (options_.verbosity > 1)
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +

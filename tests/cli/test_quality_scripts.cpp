@@ -260,4 +260,16 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
     const Angles b = angles_of(dir, "thick.vtu");
     EXPECT_GE(b.min, 12.0);
     EXPECT_LE(b.max, 162.0);
+    // with the adaptive mesher already, the hints don't suggest it
+    write_file(dir / "adaptive.vol",
+               std::regex_replace(std::string(kThinFilm), std::regex("resolution = 4"), "resolution = 4 mesher = adaptive"));
+    auto ad = run_strata("run adaptive.vol -o adaptive.vtu", dir);
+    ASSERT_EQ(ad.exit_code, 0) << ad.err;
+    EXPECT_NE(ad.err.find("adaptive.vol:6:5: warning: this layer is 0.005 thick, 0.01 of the lattice spacing h = 0.5: "
+                          "its tets cannot be well shaped; a resolution about 16 times finer (h <= 0.0312) would do\n"),
+              std::string::npos)
+        << ad.err;
+    EXPECT_TRUE(std::regex_search(ad.err, std::regex("grazes? each other; a finer `resolution` confines them\\.\n")))
+        << ad.err;
+    EXPECT_EQ(ad.err.find("mesher = adaptive"), std::string::npos) << ad.err;
 }
