@@ -623,13 +623,6 @@ void Mesher::generate_adaptive_tets() {
     GradedLatticeStats gs;
     std::vector<Tet> tets = graded_lattice_tets(
         g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
-    const double bytes = static_cast<double>(tets.size()) * kBytesPerLatticeTet;
-    if (opt_.max_memory > 0 && bytes > static_cast<double>(opt_.max_memory))
-        throw RuntimeError(ErrorKind::Resource,
-                           "the adaptive lattice has " + std::to_string(tets.size()) + " tets, which need about " +
-                               format_bytes(bytes) + " to cut, more than --max-memory " +
-                               format_bytes(static_cast<double>(opt_.max_memory)) +
-                               "; raise accuracy, lower --resolution or raise --max-memory");
     if (opt_.adaptive_bcc) {
         // cells a level crosses (by their corners' samples)
         auto crossed = [&](int i, int j, int k) {
@@ -670,6 +663,15 @@ void Mesher::generate_adaptive_tets() {
         });
         if (opt_.warp_centres) warpable_ = G_ + static_cast<int32_t>(cells.size());
     }
+    // The memory budget (LatticeOptions::max_memory), on the lattice's tets
+    // with the BCC band's, which replace a cell's 6 Kuhn tets by up to 12
+    const double bytes = static_cast<double>(tets.size()) * kBytesPerLatticeTet;
+    if (opt_.max_memory > 0 && bytes > static_cast<double>(opt_.max_memory))
+        throw RuntimeError(ErrorKind::Resource,
+                           "the adaptive lattice has " + std::to_string(tets.size()) + " tets, which need about " +
+                               format_bytes(bytes) + " to cut, more than --max-memory " +
+                               format_bytes(static_cast<double>(opt_.max_memory)) +
+                               "; raise accuracy, lower --resolution or raise --max-memory");
     // chunks of consecutive tets (the generator's order is deterministic)
     const std::size_t per = 1 << 15;
     chunks_.assign(std::max<std::size_t>(1, (tets.size() + per - 1) / per), TetChunk{});

@@ -271,7 +271,8 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
                   name.c_str(), s.count, s.count == 1 ? "tet stays" : "tets stay", kGoodMinDihedralDeg,
                   kGoodMaxDihedralDeg, s.worst_min_deg, s.worst_max_deg,
                   s.worst_centroid.x, s.worst_centroid.y,
-                  s.worst_centroid.z, where.c_str(), h, adaptive ? "" : " (with `mesher = adaptive` to keep the tet count down)");
+                  s.worst_centroid.z, where.c_str(), h,
+                  adaptive ? "" : " (with `mesher = adaptive` to keep the tet count down)");
     report_note(line);
 }
 
