@@ -671,7 +671,7 @@ void Mesher::generate_adaptive_tets() {
                            "the adaptive lattice has " + std::to_string(tets.size()) + " tets, which need about " +
                                format_bytes(bytes) + " to cut, more than --max-memory " +
                                format_bytes(static_cast<double>(opt_.max_memory)) +
-                               "; raise accuracy, lower --resolution or raise --max-memory");
+                               "; raise `accuracy`, lower --resolution or raise --max-memory");
     // chunks of consecutive tets (the generator's order is deterministic)
     const std::size_t per = 1 << 15;
     chunks_.assign(std::max<std::size_t>(1, (tets.size() + per - 1) / per), TetChunk{});

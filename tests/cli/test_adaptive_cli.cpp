@@ -91,7 +91,7 @@ TEST(AdaptiveCli, TheMemoryBudgetIsCheckedAgainstTheAdaptiveLatticesOwnTets) {
     EXPECT_EQ(small.exit_code, 65) << small.err;
     EXPECT_TRUE(std::regex_search(
         small.err, std::regex("^adaptive.vol:2:5: error: the adaptive lattice has [0-9]+ tets, which need about [0-9]+ MB "
-                              "to cut, more than --max-memory 16 MB; raise accuracy, lower --resolution or raise "
+                              "to cut, more than --max-memory 16 MB; raise `accuracy`, lower --resolution or raise "
                               "--max-memory\n")))
         << small.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "s.vtu"));
