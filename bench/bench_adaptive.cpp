@@ -26,6 +26,7 @@
 // BENCH_WORST=1: each time a row's largest error grows, print the point,
 // its interface, its triangle's edges (in h) and the sampled field there
 // (trilinear): is the error the samples' or the mesh's?
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -106,13 +107,16 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     r.h = ss.grid.h;
     if (accuracy_h >= 0) lo.adaptive_accuracy = accuracy_h * ss.grid.h;
     auto t0 = std::chrono::steady_clock::now();
-    TetModel m = mesh_lattice(ss, mt, lo);
+    LatticeStats ls;
+    TetModel m = mesh_lattice(ss, mt, lo, &ls);
     if (repair) {
-        ImproveOptions io;
+        ImproveOptions io;  // as `strata run` repairs
         io.progress = false;
         io.repair_below_dihedral_deg = 12;
         io.repair_above_dihedral_deg = 162;
         io.length_scale = ss.grid.h;
+        io.interface_tolerance = coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h);
+        io.max_interface_tolerance = std::max(io.max_interface_tolerance, io.interface_tolerance);
         improve_mesh(m, io);
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1090,6 +1090,12 @@ TetModel Mesher::run(LatticeStats* stats) {
     for (auto* r : range_by_tag_)
         if (r->substance.is_procedural()) nproc += 2;
     if (opt_.adaptive) {
+        double acc = INFINITY;
+        for (const VolumeInfo& vi : vols_)
+            for (double a : vi.level_accuracy) acc = std::min(acc, a);
+        for (MaterialId m = 0; m < mt_.size(); ++m)
+            if (mt_[m].accuracy >= 0) acc = std::min(acc, mt_[m].accuracy);
+        st_.min_accuracy = std::isfinite(acc) ? acc : 0.0;
         generate_adaptive_tets();
         if (opt_.progress) progress_ = std::make_unique<Progress>("meshing", chunks_.size() * (1 + nlevels + nproc));
     } else {

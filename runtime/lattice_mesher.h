@@ -115,6 +115,11 @@ struct LatticeStats {
     std::size_t warp_refused_pinch = 0, warp_refused_inversion = 0, warp_refused_incomplete = 0;
     std::size_t warp_refused_other_level = 0;
     std::size_t peak_tets = 0;        // before dropping air
+    // Adaptive: the smallest accuracy (field units) any level or material
+    // is held to; 0 when some interface stays at the lattice spacing
+    // (accuracy 0), and on the uniform lattices. > 0: every interface may
+    // be coarsened (see coarsened_repair_tolerance in mesh_improve.h).
+    double min_accuracy = 0;
     std::vector<ProceduralFeatureStats> procedural_features;  // one per procedural range meshed
     double seconds = 0;
 };

@@ -73,6 +73,12 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
 
 }  // namespace
 
+double coarsened_repair_tolerance(double min_accuracy, double h) {
+    const double fallback = ImproveOptions{}.interface_tolerance;
+    if (!(min_accuracy > 0) || !(h > 0)) return fallback;
+    return std::clamp(1.5 * min_accuracy / h, fallback, 0.3);
+}
+
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
     if (options.repair_below_dihedral_deg > 0) return improve::repair_mesh(model, options);
     const auto start = std::chrono::steady_clock::now();

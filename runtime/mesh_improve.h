@@ -164,6 +164,18 @@ struct ImproveStats {
     double setup_seconds = 0, write_seconds = 0;
 };
 
+// The interface tolerance (in units of h) for repairing a model whose every
+// interface was coarsened by the adaptive lattice (LatticeStats::min_accuracy
+// > 0, in field units; 0 gives the default 0.05): 1.5 x the accuracy,
+// between 0.05 and 0.3. A coarsened interface already lies about 4x its
+// accuracy from the level set (the layered armadillo at 144 cells, accuracy
+// 0.2 h: 0.78 h), and its last slivers sit in tets several spacings across,
+// which 0.05 h barely lets repair touch: at 0.3 h the armadillo's last 7 tets
+// at 10.7 degrees (accuracy 0.2 h) and 3 at 11.95 (0.4 h) reach 12, and the
+// interface's distance from the level set does not grow (5.43e-3 -> 5.36e-3,
+// 5.62e-3 -> 5.62e-3; bench_adaptive). Beyond 0.3 h nothing more was gained.
+double coarsened_repair_tolerance(double min_accuracy, double h);
+
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
 // place; its neighbours and boundary are rebuilt. A repair that changes
 // nothing leaves the model untouched (same arrays, byte for byte).

@@ -63,7 +63,7 @@ private:
     LayerSpec layer(const DValue& value, bool* interior);
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
-    void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h);
+    void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
     void warn_thin_layers(const Scene& scene, double h, bool adaptive);
     void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h, bool adaptive);
 
@@ -280,8 +280,9 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
 // simplification toward a tet count, or (--repair) repair of the bad tets. A
 // volume's own tets/mesher win over the command line's. h: the lattice
 // spacing (the tolerances are in h; estimating it from cut-heavy models
-// comes out too small).
-void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h) {
+// comes out too small). min_accuracy: LatticeStats::min_accuracy (repair
+// may move coarsened interfaces further: coarsened_repair_tolerance).
+void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy) {
     std::size_t target = options_.tets;
     if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
     const std::string mesher = mesher_of(node);
@@ -310,6 +311,8 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
         o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
         o.length_scale = h;
+        o.interface_tolerance = coarsened_repair_tolerance(min_accuracy, h);
+        o.max_interface_tolerance = std::max(o.max_interface_tolerance, o.interface_tolerance);
         TetModel repaired = model;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
         if (!check_model(repaired).conforming()) {
@@ -390,7 +393,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         LatticeStats stats;
         model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
         warn_hidden_features(stats, scene.materials, sampled.grid.h, adaptive);
-        finish_mesh(model, node, name, sampled.grid.h);
+        finish_mesh(model, node, name, sampled.grid.h, stats.min_accuracy);
         if (options_.verbosity > 1)
             report_note("strata: " + name + ": lattice " + std::to_string(sampled.grid.nx) + "x" +
                         std::to_string(sampled.grid.ny) + "x" + std::to_string(sampled.grid.nz) + ", " +

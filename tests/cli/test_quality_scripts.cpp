@@ -142,21 +142,18 @@ TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
 
 TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     // The adaptive lattice sampled finely and coarsened by `accuracy` (the
-    // recipe that meets the adaptive goal on the armadillo). Where
-    // the skin's inner level folds inside a limb, a flesh sliver had all
-    // four vertices on the interface and no flip could reach it: two tets
-    // stayed at 10.7 degrees until repair could give such a tet its
-    // neighbours' material (runtime/tet_relabel.cpp).
+    // recipe that meets the adaptive goal on the armadillo), with
+    // the bench's skin of 0.03. Where the skin's inner level folds inside a
+    // limb, coarse tets left wedges that repair within 0.05 h could not
+    // reach (6 at 9.95 degrees); every interface being coarsened, repair
+    // may move them by 1.5 x the accuracy (coarsened_repair_tolerance).
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo-adaptive");
-    write_file(dir / "arm.vol", layered_armadillo("0.04", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));
+    write_file(dir / "arm.vol", layered_armadillo("0.03", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));
     const std::string inc = shared_meshes_option();
     auto r = run_strata("run " + inc + "arm.vol -o m.vtu -v", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("([0-9]+) relabelled"))) << r.err;
-    EXPECT_GE(std::stoi(m[1]), 1);
     const Angles a = angles_of(dir, "m.vtu");
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
@@ -247,6 +244,12 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
     // the note's worst angle is the file's smallest dihedral, to the 3 digits printed
     EXPECT_NEAR(std::stod(m[2]), a.min, 0.006 * a.min) << r.err;
     EXPECT_LE(std::stod(m[3]), a.max * 1.0001) << r.err;
+    // repair relabels tets there (a fold of the film's level: relabel_ok),
+    // end to end
+    auto v = run_strata("run film.vol -o film.vtu -v", dir);
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+    ASSERT_TRUE(std::regex_search(v.err, m, std::regex("([0-9]+) relabelled"))) << v.err;
+    EXPECT_GE(std::stoi(m[1]), 1);
     // quiet means quiet
     auto q = run_strata("run film.vol -o film.vtu -q", dir);
     EXPECT_EQ(q.exit_code, 0);

@@ -150,6 +150,27 @@ TEST(AdaptiveLattice, AMaterialWithAccuracyZeroKeepsItsInterfacesAtTheLatticeSpa
     EXPECT_GT(fine_core.tets.size(), coarse.tets.size());
 }
 
+// LatticeStats::min_accuracy says whether every interface may coarsen (the
+// repair's tolerance follows it): the accuracy when all are coarsened, 0 as
+// soon as one is held fine, and 0 on the uniform lattice.
+TEST(AdaptiveLattice, MinAccuracyIsTheStrictestAccuracyAnyInterfaceIsHeldTo) {
+    const SampledScene s = nested_layers(16);
+    const double h = s.grid.h;
+    MaterialTable mt = table({"crust", "mantle", "core"});
+    auto min_accuracy = [&](const LatticeOptions& o) {
+        LatticeStats st;
+        mesh_lattice(s, mt, o, &st);
+        return st.min_accuracy;
+    };
+    EXPECT_EQ(min_accuracy(quiet_lattice()), 0.0);
+    EXPECT_EQ(min_accuracy(adaptive(0)), 0.0);
+    EXPECT_DOUBLE_EQ(min_accuracy(adaptive(0.2 * h)), 0.2 * h);
+    mt[1].accuracy = 0.05 * h;  // a stricter material
+    EXPECT_DOUBLE_EQ(min_accuracy(adaptive(0.2 * h)), 0.05 * h);
+    mt[2].accuracy = 0;  // one held fine
+    EXPECT_EQ(min_accuracy(adaptive(0.2 * h)), 0.0);
+}
+
 TEST(AdaptiveLattice, MaterialAccuracyHoldsAnInterfaceBetweenTwoVolumes) {
     // three volumes in precedence: the core/mantle interface is a level of
     // the core's volume only; the mantle (a lower volume) asks for it fine

@@ -771,5 +771,17 @@ TEST(SliverRepair, AFoldedInterfaceSliverTakesItsNeighboursMaterial) {
     EXPECT_EQ(iv.size(), 4u);
 }
 
+// The repair tolerance for coarsened interfaces: 1.5 x the accuracy in
+// units of h, never below the default (0.05) nor above 0.3; the default
+// where some interface is fine (min_accuracy 0).
+TEST(CoarsenedRepairTolerance, FollowsTheAccuracyWithinItsBounds) {
+    const double h = 0.02, dflt = ImproveOptions{}.interface_tolerance;
+    EXPECT_EQ(coarsened_repair_tolerance(0, h), dflt);
+    EXPECT_DOUBLE_EQ(coarsened_repair_tolerance(0.1 * h, h), 0.15);
+    EXPECT_EQ(coarsened_repair_tolerance(0.01 * h, h), dflt);
+    EXPECT_EQ(coarsened_repair_tolerance(0.2 * h, h), 0.3);
+    EXPECT_EQ(coarsened_repair_tolerance(5 * h, h), 0.3);
+}
+
 }  // namespace
 }  // namespace strata
