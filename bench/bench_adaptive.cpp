@@ -115,9 +115,9 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
         io.repair_below_dihedral_deg = 12;
         io.repair_above_dihedral_deg = 162;
         io.length_scale = ss.grid.h;
-        io.interface_tolerance = coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h);
-        io.max_interface_tolerance = std::max(io.max_interface_tolerance, io.interface_tolerance);
-        improve_mesh(m, io);
+        const ImproveStats st = repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));
+        std::fprintf(stderr, "  %s repaired at %.2f h: %zu -> %zu bad\n", label.c_str(), st.final_interface_tolerance,
+                     st.bad_before, st.bad_after);
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.tets = m.tets.size();

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <set>
+#include <utility>
 #include <memory>
 
 #include "runtime/mesh_work.h"
@@ -77,6 +80,56 @@ double coarsened_repair_tolerance(double min_accuracy, double h) {
     const double fallback = ImproveOptions{}.interface_tolerance;
     if (!(min_accuracy > 0) || !(h > 0)) return fallback;
     return std::clamp(1.5 * min_accuracy / h, fallback, 0.3);
+}
+
+namespace {
+
+// The Euler characteristic of every material's boundary and of every
+// interface: what the ladder's rungs must keep.
+std::map<std::pair<int, int>, long> topology_signature(const TetModel& m) {
+    auto euler = [](const SurfaceMesh& s) {
+        std::set<std::pair<int32_t, int32_t>> edges;
+        for (const auto& t : s.triangles)
+            for (int e = 0; e < 3; ++e) edges.insert(std::minmax(t[e], t[(e + 1) % 3]));
+        return static_cast<long>(s.positions.size()) - static_cast<long>(edges.size()) +
+               static_cast<long>(s.triangles.size());
+    };
+    std::map<std::pair<int, int>, long> r;
+    for (int k = 0; k < m.materials.size(); ++k) r[{k, -100}] = euler(m.material_boundary(k));
+    for (const InterfaceSurface& s : m.interface_surfaces()) r[{s.a, s.b}] = euler(s.mesh);
+    return r;
+}
+
+}  // namespace
+
+ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
+    const TetModel original = max_tolerance > options.interface_tolerance ? model : TetModel{};
+    ImproveStats best = improve_mesh(model, options);
+    best.final_interface_tolerance = options.interface_tolerance;
+    if (best.bad_after == 0 || !(max_tolerance > options.interface_tolerance)) return best;
+    // A rung is kept only with the first repair's topology: with more room,
+    // relabelling (tet_relabel.cpp) has changed a thin layer's (a foil 0.24
+    // h thick, from two boundary spheres to a torus).
+    const auto topology = topology_signature(model);
+    std::vector<double> rungs;
+    for (double t : {0.1, 0.2, 0.3})
+        if (t > options.interface_tolerance && t < max_tolerance) rungs.push_back(t);
+    rungs.push_back(max_tolerance);
+    for (double t : rungs) {
+        TetModel trial = original;
+        ImproveOptions o = options;
+        o.interface_tolerance = t;
+        o.max_interface_tolerance = std::max(options.max_interface_tolerance, t);
+        ImproveStats st = improve_mesh(trial, o);
+        st.final_interface_tolerance = t;
+        const bool better = st.bad_after < best.bad_after ||
+                            (st.bad_after == best.bad_after && st.min_dihedral_after > best.min_dihedral_after);
+        if (!better || topology_signature(trial) != topology) continue;
+        best = st;
+        model = std::move(trial);
+        if (best.bad_after == 0) break;
+    }
+    return best;
 }
 
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {

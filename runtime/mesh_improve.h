@@ -164,17 +164,34 @@ struct ImproveStats {
     double setup_seconds = 0, write_seconds = 0;
 };
 
-// The interface tolerance (in units of h) for repairing a model whose every
-// interface was coarsened by the adaptive lattice (LatticeStats::min_accuracy
-// > 0, in field units; 0 gives the default 0.05): 1.5 x the accuracy,
-// between 0.05 and 0.3. A coarsened interface already lies about 4x its
-// accuracy from the level set (the layered armadillo at 144 cells, accuracy
-// 0.2 h: 0.78 h), and its last slivers sit in tets several spacings across,
-// which 0.05 h barely lets repair touch: at 0.3 h the armadillo's last 7 tets
-// at 10.7 degrees (accuracy 0.2 h) and 3 at 11.95 (0.4 h) reach 12, and the
-// interface's distance from the level set does not grow (5.43e-3 -> 5.36e-3,
-// 5.62e-3 -> 5.62e-3; bench_adaptive). Beyond 0.3 h nothing more was gained.
+// How far (in units of h) repair may move the interfaces of a model whose
+// every interface was coarsened by the adaptive lattice
+// (LatticeStats::min_accuracy > 0, in field units; 0 gives the default
+// 0.05): 1.5 x the accuracy, between 0.05 and 0.3. A coarsened interface
+// already lies about 4x its accuracy from the level set (the layered
+// armadillo at 144 cells, accuracy 0.2 h: 0.78 h), and its last slivers sit
+// in tets several spacings across, which 0.05 h barely lets repair touch.
 double coarsened_repair_tolerance(double min_accuracy, double h);
+
+// Repair mode (options.repair_below_dihedral_deg > 0) at
+// options.interface_tolerance; if bad tets remain and max_tolerance is
+// larger, the original is repaired again at each of 0.1, 0.2, 0.3 h below
+// max_tolerance and at max_tolerance, until one leaves no bad tet. The model
+// kept is the first without bad tets, else the one with the fewest (then
+// the largest minimum dihedral angle; ties to the smaller tolerance), among
+// those with the first repair's topology (the Euler characteristic of every
+// material's boundary and interface: with more room, relabelling has
+// punched a hole through a layer 0.24 h thick). So the result is never
+// worse than the first repair's, and is that very model when it left
+// nothing bad. Why a ladder and not one larger tolerance: the
+// greedy repair does not improve monotonically with its freedom. On the
+// layered armadillo sampled at 288 cells, accuracy 0.2 h, tolerances 0.05,
+// 0.15, 0.2, 0.25, 0.3 h left 4, 13, 0, 0, 8 bad tets; at 144 cells
+// (accuracy 0.2 and 0.4 h, 3 or 5 bisection levels) 0.05 h left 3-11 tets
+// at 10.1-11.95 degrees and 0.3 h none, with no growth of the interface's
+// distance from the level set (bench_adaptive). The stats are the kept
+// repair's; final_interface_tolerance is its tolerance.
+ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance);
 
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
 // place; its neighbours and boundary are rebuilt. A repair that changes

@@ -98,6 +98,13 @@ LayerSpec Realizer::layer(const DValue& value, bool* interior) {
     return spec;
 }
 
+// A tolerance as the -v notes print it ("0.2", "0.15").
+std::string format_number(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", x);
+    return buf;
+}
+
 // The advice that ends the resolution hints, unless the volume already
 // uses the adaptive mesher.
 const char* adaptive_hint(bool adaptive) {
@@ -280,8 +287,9 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
 // simplification toward a tet count, or (--repair) repair of the bad tets. A
 // volume's own tets/mesher win over the command line's. h: the lattice
 // spacing (the tolerances are in h; estimating it from cut-heavy models
-// comes out too small). min_accuracy: LatticeStats::min_accuracy (repair
-// may move coarsened interfaces further: coarsened_repair_tolerance).
+// comes out too small). min_accuracy: LatticeStats::min_accuracy (where
+// every interface is coarsened, repair may move them further if bad tets
+// remain: repair_with_tolerance_ladder).
 void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy) {
     std::size_t target = options_.tets;
     if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
@@ -311,10 +319,10 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
         o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
         o.length_scale = h;
-        o.interface_tolerance = coarsened_repair_tolerance(min_accuracy, h);
-        o.max_interface_tolerance = std::max(o.max_interface_tolerance, o.interface_tolerance);
         TetModel repaired = model;
-        ImproveStats stats = guarded(node.range, [&] { return improve_mesh(repaired, o); });
+        ImproveStats stats = guarded(node.range, [&] {
+            return repair_with_tolerance_ladder(repaired, o, coarsened_repair_tolerance(min_accuracy, h));
+        });
         if (!check_model(repaired).conforming()) {
             strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
@@ -326,7 +334,12 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                                            stats.edge_removals) +
                             " flips, " + std::to_string(stats.collapses) + " collapses, " +
                             std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
-                            " relabelled), " + std::to_string(stats.seconds) + " s");
+                            " relabelled" +
+                            (stats.final_interface_tolerance > o.interface_tolerance
+                                 ? ", interfaces allowed to move " + format_number(stats.final_interface_tolerance) +
+                                       " h, all coarsened by accuracy"
+                                 : std::string()) +
+                            "), " + std::to_string(stats.seconds) + " s");
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
         }
     }

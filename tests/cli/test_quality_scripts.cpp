@@ -154,6 +154,12 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     auto r = run_strata("run " + inc + "arm.vol -o m.vtu -v", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
+    // -v says how far repair let the interfaces move (above the default 0.05 h)
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("interfaces allowed to move ([0-9.]+) h, all coarsened by accuracy\\)")))
+        << r.err;
+    EXPECT_GT(std::stod(m[1]), 0.05);
+    EXPECT_LE(std::stod(m[1]), 0.3);
     const Angles a = angles_of(dir, "m.vtu");
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);

@@ -564,6 +564,61 @@ TEST(SliverRepair, WavyThinLayersStayConforming) {
     }
 }
 
+// The tolerance ladder: with no room above the first tolerance it is the
+// plain repair, model for model; with room it keeps the best of the rungs
+// (each repaired from the original) that keep the plain repair's topology:
+// the first without bad tets, else the fewest bad, then the largest
+// minimum angle; never worse than the plain repair, and still a sound model
+// with the lattice's topology and volumes. (On this thin foil the larger
+// rungs relabel tets through it and are refused.)
+TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
+    for (int cells : {16, 20}) {
+        SCOPED_TRACE(cells);
+        SampledScene s;
+        s.grid = cube_grid(1.0, cells);
+        const auto field = [](const Vec3& p) {
+            return (length(p) - 0.6) * (1 + 0.8 * (0.5 + 0.5 * std::sin(25 * (p.x + p.y + p.z)))) +
+                   0.04 * std::sin(11 * p.x) * std::sin(13 * p.y) * std::sin(9 * p.z);
+        };
+        s.volumes.push_back(sample(s.grid, "candy", field, {{-INFINITY, 0.0, mat(0)}, {0.0, 0.06, mat(1)}, {0.06, 0.09, mat(2)}}));
+        const TetModel lattice = mesh_lattice(s, table({"candy", "frosting", "foil"}), quiet_lattice());
+        // bounds stricter than the default leave bad tets for the ladder
+        const ImproveOptions o = repair_options(16, 150);
+        TetModel plain = lattice;
+        const ImproveStats ps = improve_mesh(plain, o);
+        TetModel same = lattice;
+        repair_with_tolerance_ladder(same, o, o.interface_tolerance);
+        EXPECT_EQ(same.tets, plain.tets);
+        EXPECT_EQ(same.positions, plain.positions);
+        ASSERT_GT(ps.bad_after, 0u);  // room for the ladder to work
+        // the rungs, one by one
+        std::size_t want_bad = ps.bad_after;
+        double want_min = ps.min_dihedral_after, want_tol = o.interface_tolerance;
+        for (double t : {0.1, 0.2, 0.3}) {
+            if (want_bad == 0) break;
+            TetModel m = lattice;
+            ImproveOptions r = o;
+            r.interface_tolerance = t;
+            r.max_interface_tolerance = std::max(o.max_interface_tolerance, t);
+            const ImproveStats st = improve_mesh(m, r);
+            if (topology(m) != topology(plain)) continue;  // refused by the ladder
+            if (st.bad_after < want_bad || (st.bad_after == want_bad && st.min_dihedral_after > want_min))
+                want_bad = st.bad_after, want_min = st.min_dihedral_after, want_tol = t;
+        }
+        TetModel m = lattice;
+        const ImproveStats ls = repair_with_tolerance_ladder(m, o, 0.3);
+        EXPECT_EQ(ls.bad_after, want_bad);
+        EXPECT_EQ(ls.min_dihedral_after, want_min);
+        EXPECT_EQ(ls.final_interface_tolerance, want_tol);
+        EXPECT_LE(ls.bad_after, ps.bad_after);
+        EXPECT_EQ(count_bad(m, 16, 150), ls.bad_after);
+        expect_sound(m);
+        EXPECT_EQ(topology(m), topology(lattice));
+        const auto v0 = material_volumes(lattice), v1 = material_volumes(m);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
+    }
+}
+
 // Interface edges of a model (both ends on the same single interface),
 // from the vertices in id order until about 400 are found, sorted.
 std::vector<std::pair<int32_t, int32_t>> single_interface_edges(TetModel& model) {
