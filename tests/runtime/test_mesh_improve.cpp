@@ -540,15 +540,23 @@ TEST(SliverRepair, JunctionVerticesSlideAlongTheirCurve) {
 // showed up, which the per-material link conditions let through; the
 // whole-mesh link condition now refuses them. bench_repair MODEL.vtu
 // checks such saved models.)
+// A lumpy candy in two thin layers (0.06 and 0.03 of field value, with a
+// gradient of 1..1.8): frosting and foil, the foil about a quarter of the
+// lattice spacing at 16 cells (up to 0.24 h).
+SampledScene wavy_candy(int cells) {
+    SampledScene s;
+    s.grid = cube_grid(1.0, cells);
+    const auto field = [](const Vec3& p) {
+        return (length(p) - 0.6) * (1 + 0.8 * (0.5 + 0.5 * std::sin(25 * (p.x + p.y + p.z)))) +
+               0.04 * std::sin(11 * p.x) * std::sin(13 * p.y) * std::sin(9 * p.z);
+    };
+    s.volumes.push_back(sample(s.grid, "candy", field, {{-INFINITY, 0.0, mat(0)}, {0.0, 0.06, mat(1)}, {0.06, 0.09, mat(2)}}));
+    return s;
+}
+
 TEST(SliverRepair, WavyThinLayersStayConforming) {
     for (int cells : {16, 20, 24, 28}) {
-        SampledScene s;
-        s.grid = cube_grid(1.0, cells);
-        const auto field = [](const Vec3& p) {
-            return (length(p) - 0.6) * (1 + 0.8 * (0.5 + 0.5 * std::sin(25 * (p.x + p.y + p.z)))) +
-                   0.04 * std::sin(11 * p.x) * std::sin(13 * p.y) * std::sin(9 * p.z);
-        };
-        s.volumes.push_back(sample(s.grid, "candy", field, {{-INFINITY, 0.0, mat(0)}, {0.0, 0.06, mat(1)}, {0.06, 0.09, mat(2)}}));
+        const SampledScene s = wavy_candy(cells);
         const TetModel lattice = mesh_lattice(s, table({"candy", "frosting", "foil"}), quiet_lattice());
         const auto topo0 = topology(lattice);
         const auto v0 = material_volumes(lattice);
@@ -574,13 +582,7 @@ TEST(SliverRepair, WavyThinLayersStayConforming) {
 TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
     for (int cells : {16, 20}) {
         SCOPED_TRACE(cells);
-        SampledScene s;
-        s.grid = cube_grid(1.0, cells);
-        const auto field = [](const Vec3& p) {
-            return (length(p) - 0.6) * (1 + 0.8 * (0.5 + 0.5 * std::sin(25 * (p.x + p.y + p.z)))) +
-                   0.04 * std::sin(11 * p.x) * std::sin(13 * p.y) * std::sin(9 * p.z);
-        };
-        s.volumes.push_back(sample(s.grid, "candy", field, {{-INFINITY, 0.0, mat(0)}, {0.0, 0.06, mat(1)}, {0.06, 0.09, mat(2)}}));
+        const SampledScene s = wavy_candy(cells);
         const TetModel lattice = mesh_lattice(s, table({"candy", "frosting", "foil"}), quiet_lattice());
         // bounds stricter than the default leave bad tets for the ladder
         const ImproveOptions o = repair_options(16, 150);
