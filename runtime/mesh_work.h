@@ -156,6 +156,9 @@ public:
     // set_material makes the change (p: the tet's parameters after it, when
     // the model has them).
     bool relabel_ok(int32_t t, MaterialId m) const;
+    // Relabelling t from `old` to m keeps both materials' boundaries
+    // manifold (across[f]: the material across face f): see tet_relabel.cpp.
+    bool relabel_keeps_manifolds(int32_t t, MaterialId old, MaterialId m, const MaterialId* across) const;
     void set_material(int32_t t, MaterialId m, const TetParams* p);
     int32_t face_neighbour(int32_t t, int f) const;  // the tet across face f, or -1
     // Volume-preserving placement (see ImproveOptions): smoothing removes

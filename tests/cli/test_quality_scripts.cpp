@@ -146,7 +146,8 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     // the bench's skin of 0.03. Where the skin's inner level folds inside a
     // limb, coarse tets left wedges that repair within 0.05 h could not
     // reach (6 at 9.95 degrees); every interface being coarsened, repair
-    // may move them by 1.5 x the accuracy (coarsened_repair_tolerance).
+    // may move them further (repair_with_tolerance_ladder), and folded
+    // slivers take their neighbours' material (runtime/tet_relabel.cpp).
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo-adaptive");
     write_file(dir / "arm.vol", layered_armadillo("0.03", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));
@@ -160,6 +161,9 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
         << r.err;
     EXPECT_GT(std::stod(m[1]), 0.05);
     EXPECT_LE(std::stod(m[1]), 0.3);
+    // ... and that it gave folded slivers their neighbours' material (relabel_ok)
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("([0-9]+) relabelled"))) << r.err;
+    EXPECT_GE(std::stoi(m[1]), 1);
     const Angles a = angles_of(dir, "m.vtu");
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
@@ -250,12 +254,6 @@ TEST(QualityScripts, RunSaysWhereTetsStayOutsideTheAngleBounds) {
     // the note's worst angle is the file's smallest dihedral, to the 3 digits printed
     EXPECT_NEAR(std::stod(m[2]), a.min, 0.006 * a.min) << r.err;
     EXPECT_LE(std::stod(m[3]), a.max * 1.0001) << r.err;
-    // repair relabels tets there (a fold of the film's level: relabel_ok),
-    // end to end
-    auto v = run_strata("run film.vol -o film.vtu -v", dir);
-    ASSERT_EQ(v.exit_code, 0) << v.err;
-    ASSERT_TRUE(std::regex_search(v.err, m, std::regex("([0-9]+) relabelled"))) << v.err;
-    EXPECT_GE(std::stoi(m[1]), 1);
     // quiet means quiet
     auto q = run_strata("run film.vol -o film.vtu -q", dir);
     EXPECT_EQ(q.exit_code, 0);

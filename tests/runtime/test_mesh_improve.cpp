@@ -572,6 +572,29 @@ TEST(SliverRepair, WavyThinLayersStayConforming) {
     }
 }
 
+// Relabelling keeps every material boundary manifold: on the wavy candy's
+// foil (up to 0.24 h thick), repairs with 0.1-0.3 h of room relabelled foil
+// tets with one face against the frosting and the opposite vertex on the
+// foil's other side, and the foil's boundary went from two spheres (Euler
+// characteristic 4) to 0. Topology is measured on the written model,
+// independently of the repair's own tests.
+TEST(SliverRepair, RelabellingKeepsThinLayersManifold) {
+    for (int cells : {16, 20}) {
+        const TetModel lattice = mesh_lattice(wavy_candy(cells), table({"candy", "frosting", "foil"}), quiet_lattice());
+        const auto topo0 = topology(lattice);
+        for (double t : {0.1, 0.2, 0.3}) {
+            SCOPED_TRACE(testing::Message() << cells << " cells, tolerance " << t);
+            TetModel m = lattice;
+            ImproveOptions o = repair_options(16, 150);
+            o.interface_tolerance = t;
+            o.max_interface_tolerance = std::max(o.max_interface_tolerance, t);
+            improve_mesh(m, o);
+            expect_sound(m);
+            EXPECT_EQ(topology(m), topo0);
+        }
+    }
+}
+
 // The tolerance ladder: with no room above the first tolerance it is the
 // plain repair, model for model; with room it keeps the best of the rungs
 // (each repaired from the original) that keep the plain repair's topology:
