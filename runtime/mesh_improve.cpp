@@ -107,9 +107,9 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
     ImproveStats best = improve_mesh(model, options);
     best.final_interface_tolerance = options.interface_tolerance;
     if (best.bad_after == 0 || !(max_tolerance > options.interface_tolerance)) return best;
-    // A rung is kept only with the first repair's topology: with more room,
-    // relabelling (tet_relabel.cpp) has changed a thin layer's (a foil 0.24
-    // h thick, from two boundary spheres to a torus).
+    // A rung is kept only with the first repair's topology: a guard (with
+    // more room, relabelling once pinched a foil 0.24 h thick to a point,
+    // before tet_relabel.cpp kept boundaries manifold).
     const auto topology = topology_signature(model);
     std::vector<double> rungs;
     for (double t : {0.1, 0.2, 0.3})

@@ -180,8 +180,9 @@ double coarsened_repair_tolerance(double min_accuracy, double h);
 // kept is the first without bad tets, else the one with the fewest (then
 // the largest minimum dihedral angle; ties to the smaller tolerance), among
 // those with the first repair's topology (the Euler characteristic of every
-// material's boundary and interface: with more room, relabelling has
-// punched a hole through a layer 0.24 h thick). So the result is never
+// material's boundary and interface: a guard, since with more room
+// relabelling once pinched a layer 0.24 h thick to a point, before
+// relabel_keeps_manifolds). So the result is never
 // worse than the first repair's, and is that very model when it left
 // nothing bad. Why a ladder and not one larger tolerance: the
 // greedy repair does not improve monotonically with its freedom. On the

@@ -600,8 +600,7 @@ TEST(SliverRepair, RelabellingKeepsThinLayersManifold) {
 // (each repaired from the original) that keep the plain repair's topology:
 // the first without bad tets, else the fewest bad, then the largest
 // minimum angle; never worse than the plain repair, and still a sound model
-// with the lattice's topology and volumes. (On this thin foil the larger
-// rungs relabel tets through it and are refused.)
+// with the lattice's topology and volumes.
 TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
     for (int cells : {16, 20}) {
         SCOPED_TRACE(cells);
