@@ -1,15 +1,16 @@
 // improve_mesh: the paper's §4.4 loop over quality thresholds (see
 // mesh_improve.h); the actions live in tet_flips.cpp, edge_collapse.cpp and
-// vertex_smooth.cpp, the editable mesh in mesh_work.cpp.
+// vertex_smooth.cpp, the editable mesh in mesh_work.cpp; and the repair
+// tolerance ladder for coarsened adaptive models.
 #include "runtime/mesh_improve.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
-#include <memory>
 
 #include "runtime/mesh_work.h"
 #include "runtime/progress.h"

@@ -180,18 +180,18 @@ double coarsened_repair_tolerance(double min_accuracy, double h);
 // kept is the first without bad tets, else the one with the fewest (then
 // the largest minimum dihedral angle; ties to the smaller tolerance), among
 // those with the first repair's topology (the Euler characteristic of every
-// material's boundary and interface: a guard, since with more room
+// material's boundary and interface; a guard, since with more room
 // relabelling once pinched a layer 0.24 h thick to a point, before
-// relabel_keeps_manifolds). So the result is never
-// worse than the first repair's, and is that very model when it left
-// nothing bad. Why a ladder and not one larger tolerance: the
-// greedy repair does not improve monotonically with its freedom. On the
-// layered armadillo sampled at 288 cells, accuracy 0.2 h, tolerances 0.05,
-// 0.15, 0.2, 0.25, 0.3 h left 4, 13, 0, 0, 8 bad tets; at 144 cells
-// (accuracy 0.2 and 0.4 h, 3 or 5 bisection levels) 0.05 h left 3-11 tets
-// at 10.1-11.95 degrees and 0.3 h none, with no growth of the interface's
-// distance from the level set (bench_adaptive). The stats are the kept
-// repair's; final_interface_tolerance is its tolerance.
+// relabel_keeps_manifolds). So the result is never worse than the first
+// repair's, and is that very model when it left nothing bad.
+// Why a ladder and not one larger tolerance: the greedy repair does not
+// improve monotonically with its freedom. On the layered armadillo sampled
+// at 288 cells, accuracy 0.2 h, tolerances 0.05, 0.15, 0.2, 0.25, 0.3 h left
+// 4, 13, 0, 0, 8 bad tets; at 144 cells (accuracy 0.2 and 0.4 h, 3 or 5
+// bisection levels) 0.05 h left 3-11 tets at 10.1-11.95 degrees and 0.3 h
+// none, with no growth of the interface's distance from the level set
+// (bench_adaptive). The stats are the kept repair's;
+// final_interface_tolerance is its tolerance.
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance);
 
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
