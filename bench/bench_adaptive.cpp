@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "bench/bench_scene.h"
+#include "runtime/grid_field.h"
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
@@ -136,21 +137,9 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
             for (const Vec3& p : {a, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0}) {
                 const double e = subject.error(p, s.a, s.b);
                 if (std::getenv("BENCH_WORST") && e > r.hausdorff)
-                {
-                    const Grid& g = ss.grid;
-                    const double q[3] = {(p.x - g.origin.x) / g.h, (p.y - g.origin.y) / g.h, (p.z - g.origin.z) / g.h};
-                    int c0[3];
-                    double f[3];
-                    for (int k = 0; k < 3; ++k) c0[k] = static_cast<int>(std::floor(q[k])), f[k] = q[k] - c0[k];
-                    double v = 0;
-                    for (int rr = 0; rr < 8; ++rr) {
-                        const int dx = rr & 1, dy = (rr >> 1) & 1, dz = (rr >> 2) & 1;
-                        v += (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]) *
-                             ss.volumes[0].values[g.index(c0[0] + dx, c0[1] + dy, c0[2] + dz)];
-                    }
-                    std::fprintf(stderr, "worst %.3g at (%.4f %.4f %.4f) iface %d|%d, edges %.2f %.2f %.2f h, sampled value %.4g\n", e, p.x, p.y, p.z, s.a, s.b,
-                                 length(a - b) / r.h, length(b - c) / r.h, length(c - a) / r.h, v);
-                }
+                    std::fprintf(stderr, "worst %.3g at (%.4f %.4f %.4f) iface %d|%d, edges %.2f %.2f %.2f h, sampled value %.4g\n",
+                                 e, p.x, p.y, p.z, s.a, s.b, length(a - b) / r.h, length(b - c) / r.h, length(c - a) / r.h,
+                                 trilinear(ss.grid, ss.volumes[0].values, p));
                 r.hausdorff = std::max(r.hausdorff, e);
                 sum2 += e * e;
                 ++n;
