@@ -17,7 +17,8 @@
 // row is compared with the uniform count the fit gives at the adaptive
 // row's error ("fit"), and with the smallest uniform row in the run at least
 // as accurate ("row"). Rows "+rep" are followed by the repair pass that
-// `strata run` makes by default (improve_mesh repair mode, 12 .. 162 degrees).
+// `strata run` makes by default (improve_mesh repair mode, 12 .. 162 degrees,
+// then the smoothing of the vertices on no interface).
 // On the armadillo the largest error sits at features a few cells thick
 // (fingers, ears), about half a cell at any uniform resolution; an adaptive
 // model sampled finer with `accuracy` coarsens everywhere else.
@@ -43,6 +44,7 @@
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
 #include "runtime/model_check.h"
+#include "runtime/odt_smoothing.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 
@@ -119,6 +121,7 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
         const ImproveStats st = repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));
         std::fprintf(stderr, "  %s repaired at %.2f h: %zu -> %zu bad\n", label.c_str(), st.final_interface_tolerance,
                      st.bad_before, st.bad_after);
+        smooth_interior_vertices(m);  // as `strata run` ends its repair
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.tets = m.tets.size();

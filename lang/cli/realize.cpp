@@ -18,9 +18,10 @@
 #include "lang/cli/bind_support.h"
 #include "runtime/errors.h"
 #include "runtime/lattice_mesher.h"
-#include "runtime/model_check.h"
 #include "runtime/mesh_improve.h"
+#include "runtime/model_check.h"
 #include "runtime/model_io.h"
+#include "runtime/odt_smoothing.h"
 #include "runtime/progress.h"
 #include "runtime/render_png.h"
 #include "runtime/sampled_scene.h"
@@ -327,6 +328,11 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
             strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
             model = std::move(repaired);
+            // then the vertices on no interface, for rounder tets next to
+            // the cuts (interfaces and volumes stay exactly as they are)
+            OdtSmoothingOptions so;
+            so.below_deg = kGoodMinDihedralDeg, so.above_deg = kGoodMaxDihedralDeg;
+            const OdtSmoothingStats smoothed = smooth_interior_vertices(model, so);
             if (options_.verbosity > 1)
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
                             " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
@@ -340,6 +346,15 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                                        " h, all coarsened by accuracy"
                                  : std::string()) +
                             "), " + std::to_string(stats.seconds) + " s");
+            if (options_.verbosity > 1) {
+                char note[200];
+                std::snprintf(note, sizeof note,
+                              ": smoothing: %zu moves of the %zu vertices on no interface, mean radius ratio %.3f -> "
+                              "%.3f, %.2f s",
+                              smoothed.moves, smoothed.candidates, smoothed.mean_radius_ratio_before,
+                              smoothed.mean_radius_ratio_after, smoothed.seconds);
+                report_note("strata: " + name + note);
+            }
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
         }
     }

@@ -20,6 +20,7 @@ using strata::test::write_file;
 
 struct Angles {
     double min = -1, max = 999;
+    double mean_radius_ratio = -1;
     bool conforming = false;
 };
 
@@ -30,6 +31,8 @@ Angles angles_of(const fs::path& dir, const std::string& model) {
     std::smatch m;
     if (std::regex_search(info.out, m, std::regex("\"dihedral_deg\": \\{\"min\": ([0-9.eE+-]+), \"max\": ([0-9.eE+-]+)")))
         a.min = std::stod(m[1]), a.max = std::stod(m[2]);
+    if (std::regex_search(info.out, m, std::regex("\"radius_ratio\": \\{\"min\": [0-9.eE+-]+, \"mean\": ([0-9.eE+-]+)")))
+        a.mean_radius_ratio = std::stod(m[1]);
     a.conforming = info.out.find("\"conforming\": true") != std::string::npos;
     return a;
 }
@@ -138,6 +141,8 @@ TEST(QualityScripts, LayeredArmadilloMeetsTheAngleGoals) {
     EXPECT_GT(rep.min, plain.min);
     EXPECT_GE(rep.min, 12.0);
     EXPECT_LE(rep.max, 162.0);
+    // the mean radius ratio (the ODT smoothing after repair: 0.83)
+    EXPECT_GE(rep.mean_radius_ratio, 0.8);
 }
 
 TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
@@ -190,6 +195,36 @@ TEST(QualityScripts, RepairedStripesAreTheSameForAnyThreadCount) {
     std::string a = read_file(dir / "one.vtu"), b = read_file(dir / "two.vtu");
     EXPECT_GT(a.size(), 10000u);
     EXPECT_TRUE(a == b) << "the .vtu files differ between 1 and 2 threads";
+}
+
+TEST(QualityScripts, RepairEndsBySmoothingTheVerticesOnNoInterface) {
+    // runtime/odt_smoothing.h: -v says what it did; the model written is the
+    // smoothed one; --no-repair keeps the tets as cut, unsmoothed too
+    auto dir = temp_dir("quality-smoothing");
+    write_file(dir / "b.vol",
+               "A = material { }\nB = material { }\n"
+               "BALL = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.3 }\n"
+               "             interior_layer { material = B thickness = fill } }\n"
+               "  resolution = 20 }\n");
+    auto r = run_strata("run b.vol -o b.vtu -v", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m,
+                                  std::regex("strata: BALL: smoothing: ([0-9]+) moves of the ([0-9]+) vertices on no "
+                                             "interface, mean radius ratio ([0-9.]+) -> ([0-9.]+), [0-9.]+ s\n")))
+        << r.err;
+    EXPECT_GT(std::stoul(m[1]), 0u);
+    EXPECT_GT(std::stoul(m[2]), 0u);
+    const double before = std::stod(m[3]), after = std::stod(m[4]);
+    EXPECT_GT(after, before);
+    const Angles a = angles_of(dir, "b.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_NEAR(a.mean_radius_ratio, after, 0.0005);
+    auto n = run_strata("run b.vol -o n.vtu -v --no-repair", dir);
+    ASSERT_EQ(n.exit_code, 0) << n.err;
+    EXPECT_EQ(n.err.find("smoothing:"), std::string::npos) << n.err;
+    EXPECT_LT(angles_of(dir, "n.vtu").mean_radius_ratio, after);
 }
 
 TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {

@@ -1,0 +1,229 @@
+// ODT smoothing of the vertices on no interface (see odt_smoothing.h).
+#include "runtime/odt_smoothing.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "runtime/model_check.h"
+
+namespace strata {
+namespace {
+
+// The circumcentre of a tet; false if it is flat.
+bool circumcentre(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3& out) {
+    const Vec3 u = b - a, v = c - a, w = d - a;
+    const double den = 2 * dot(u, cross(v, w));
+    if (!(std::abs(den) > 0)) return false;
+    out = a + (cross(v, w) * dot(u, u) + cross(w, u) * dot(v, v) + cross(u, v) * dot(w, w)) / den;
+    return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.z);
+}
+
+// What a move is judged by, over one vertex's tets. Dihedral angles as
+// cosines (the same order reversed; no acos in the inner loop).
+struct StarShape {
+    bool valid = true;  // every tet positively oriented
+    double cos_smallest = -INFINITY, cos_largest = INFINITY;  // of the smallest and the largest dihedral angle
+    double min_rr = INFINITY, sum_rr = 0;
+    int outside = 0;  // tets with a dihedral angle outside the bounds
+};
+
+struct Bounds {
+    double cos_below, cos_above;  // cosines of the bounds: outside if cos > cos_below or cos < cos_above
+};
+
+// One tet's radius ratio (as tet_radius_ratio in model_check.h) and the
+// cosines of its smallest and largest dihedral angle, from its four face
+// normals; false if it is not positively oriented.
+bool tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& rr, double& cos_small,
+               double& cos_large) {
+    const Vec3 B = b - a, C = c - a, D = d - a;
+    const Vec3 n1 = cross(D, C), n2 = cross(B, D), n3 = cross(C, B);  // outward, faces opposite b, c, d
+    const double vol6 = -dot(B, n1);                                   // = det(B, C, D)
+    if (!(vol6 > 0)) return false;
+    const Vec3 n0 = cross(c - b, d - b);  // outward, the face opposite a
+    const double l0 = length(n0), l1 = length(n1), l2 = length(n2), l3 = length(n3);
+    const Vec3 cc = (n1 * dot(B, B) + n2 * dot(C, C) + n3 * dot(D, D)) / (-2 * vol6);
+    const double rc = length(cc), rin = vol6 / (l0 + l1 + l2 + l3);
+    rr = rc > 0 ? std::clamp(3 * rin / rc, 0.0, 1.0) : 0;
+    const Vec3 u[4] = {n0 / l0, n1 / l1, n2 / l2, n3 / l3};
+    cos_small = -INFINITY, cos_large = INFINITY;
+    for (int i = 0; i < 4; ++i)
+        for (int j = i + 1; j < 4; ++j) {
+            const double x = -dot(u[i], u[j]);  // the cosine of the dihedral angle at the edge the faces share
+            cos_small = std::max(cos_small, x), cos_large = std::min(cos_large, x);
+        }
+    return true;
+}
+
+// Vertex-to-tet incidence in compressed rows.
+struct Stars {
+    std::vector<int32_t> first, tets;
+    const int32_t* begin(int32_t v) const { return tets.data() + first[v]; }
+    const int32_t* end(int32_t v) const { return tets.data() + first[v + 1]; }
+};
+
+Stars build_stars(const TetModel& m) {
+    Stars s;
+    s.first.assign(static_cast<std::size_t>(m.num_vertices()) + 1, 0);
+    for (const Tet& t : m.tets)
+        for (int32_t x : t) ++s.first[x + 1];
+    std::partial_sum(s.first.begin(), s.first.end(), s.first.begin());
+    s.tets.resize(m.tets.size() * 4);
+    std::vector<int32_t> at(s.first.begin(), s.first.end() - 1);
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int32_t x : m.tets[t]) s.tets[at[x]++] = t;  // increasing tet order within each star
+    return s;
+}
+
+// The shape of v's star with v at `at`; the outside count only with bounds.
+StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec3& at, const Bounds* bounds) {
+    StarShape s;
+    for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
+        Vec3 p[4];
+        for (int i = 0; i < 4; ++i) {
+            const int32_t x = m.tets[*t][i];
+            p[i] = x == v ? at : m.positions[x];
+        }
+        double rr, small, large;
+        if (!tet_shape(p[0], p[1], p[2], p[3], rr, small, large)) {
+            s.valid = false;
+            return s;
+        }
+        s.min_rr = std::min(s.min_rr, rr);
+        s.sum_rr += rr;
+        s.cos_smallest = std::max(s.cos_smallest, small), s.cos_largest = std::min(s.cos_largest, large);
+        if (bounds) s.outside += small > bounds->cos_below || large < bounds->cos_above;
+    }
+    return s;
+}
+
+bool better_ratios(const StarShape& now, const StarShape& was) {
+    return now.valid && now.min_rr >= was.min_rr && now.sum_rr > was.sum_rr + 1e-12 * (1 + was.sum_rr);
+}
+bool better_angles(const StarShape& now, const StarShape& was) {
+    return now.cos_smallest <= was.cos_smallest && now.cos_largest >= was.cos_largest && now.outside <= was.outside;
+}
+
+// Tries the ODT position of v (full, half and quarter step); true if moved.
+bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds) {
+    Vec3 sum{0, 0, 0};
+    double volume = 0;
+    for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
+        const Tet& T = m.tets[*t];
+        Vec3 c;
+        if (!circumcentre(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]], c)) return false;
+        const double w = m.tet_volume(*t);
+        sum = sum + c * w;
+        volume += w;
+    }
+    if (!(volume > 0)) return false;
+    const Vec3 from = m.positions[v], target = sum / volume;
+    // In a regular stretch of lattice (no cut next to it) the vertex is its
+    // star's ODT point already, up to rounding: nothing to try.
+    if (!(length(target - from) > 1e-6 * std::cbrt(volume))) return false;
+    const StarShape was = star_shape(m, stars, v, from, &bounds);
+    for (double step : {1.0, 0.5, 0.25}) {
+        const Vec3 p = from + (target - from) * step;
+        const StarShape now = star_shape(m, stars, v, p, &bounds);
+        if (!better_ratios(now, was) || !better_angles(now, was)) continue;
+        m.positions[v] = p;
+        return true;
+    }
+    return false;
+}
+
+double mean_radius_ratio(const TetModel& m) {
+    if (m.tets.empty()) return 0;
+    // deterministic: the same sum for any thread count
+    const double sum = tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), 0.0,
+        [&](const tbb::blocked_range<int32_t>& r, double acc) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                const Tet& T = m.tets[t];
+                acc += tet_radius_ratio(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
+            }
+            return acc;
+        },
+        std::plus<double>());
+    return sum / m.num_tets();
+}
+
+}  // namespace
+
+OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOptions& options) {
+    const auto t0 = std::chrono::steady_clock::now();
+    OdtSmoothingStats st;
+    if (m.neighbors.size() != m.tets.size()) m.rebuild_adjacency();
+    st.mean_radius_ratio_before = mean_radius_ratio(m);
+    const int32_t nv = m.num_vertices();
+    // Vertices on a face between two materials or on the boundary stay.
+    std::vector<char> movable(static_cast<std::size_t>(nv), 0);
+    for (const Tet& t : m.tets)
+        for (int32_t x : t) movable[x] = 1;
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int f = 0; f < 4; ++f) {
+            const int32_t n = m.neighbors[t][f];
+            if (n != kNoNeighbor && m.tet_material[n] == m.tet_material[t]) continue;
+            for (int i = 0; i < 4; ++i)
+                if (i != f) movable[m.tets[t][i]] = 0;
+        }
+    const Stars stars = build_stars(m);
+    // Greedy colouring: a vertex takes the smallest class none of the
+    // movable vertices sharing a tet with it has taken yet.
+    std::vector<int32_t> colour(static_cast<std::size_t>(nv), -1);
+    std::vector<std::vector<int32_t>> classes;
+    std::vector<uint32_t> used;  // used[c] == v + 1: class c is taken next to v
+    for (int32_t v = 0; v < nv; ++v) {
+        if (!movable[v]) continue;
+        ++st.candidates;
+        for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
+            for (int32_t x : m.tets[*t])
+                if (x != v && colour[x] >= 0) used[colour[x]] = static_cast<uint32_t>(v) + 1;
+        int32_t c = 0;
+        while (c < static_cast<int32_t>(classes.size()) && used[c] == static_cast<uint32_t>(v) + 1) ++c;
+        if (c == static_cast<int32_t>(classes.size())) classes.emplace_back(), used.push_back(0);
+        colour[v] = c;
+        classes[c].push_back(v);
+    }
+    // A vertex is tried again only if some vertex of its star (itself
+    // included) moved since its last try: moved_at / tried_at hold the step
+    // (sweep * classes + class, from 1) of the last move / try. Classes run
+    // one after another, so the stamps read are final: deterministic.
+    std::vector<uint32_t> moved_at(static_cast<std::size_t>(nv), 0), tried_at(static_cast<std::size_t>(nv), 0);
+    auto worth_trying = [&](int32_t v) {
+        if (tried_at[v] == 0) return true;
+        for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
+            for (int32_t x : m.tets[*t])
+                if (moved_at[x] > tried_at[v]) return true;
+        return false;
+    };
+    const Bounds bounds{std::cos(options.below_deg * M_PI / 180), std::cos(options.above_deg * M_PI / 180)};
+    uint32_t step = 0;
+    for (int s = 0; s < options.sweeps; ++s)
+        for (const auto& cls : classes) {
+            ++step;
+            st.moves += tbb::parallel_reduce(
+                tbb::blocked_range<std::size_t>(0, cls.size(), 256), std::size_t(0),
+                [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const int32_t v = cls[i];
+                        if (!worth_trying(v)) continue;
+                        tried_at[v] = step;
+                        if (smooth_vertex(m, stars, v, bounds)) moved_at[v] = step, ++n;
+                    }
+                    return n;
+                },
+                std::plus<std::size_t>());
+        }
+    st.mean_radius_ratio_after = mean_radius_ratio(m);
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return st;
+}
+
+}  // namespace strata

@@ -1,0 +1,48 @@
+// Smoothing of the vertices that lie on no interface: the last step of
+// `strata run`'s repair. Each such vertex moves towards the volume-weighted
+// mean of the circumcentres of its tets, the minimiser of the optimal
+// Delaunay triangulation energy over its star (L. Chen and J. Xu, "Optimal
+// Delaunay triangulations", J. Comput. Math. 22, 2004; P. Alliez,
+// D. Cohen-Steiner, M. Yvinec and M. Desbrun, "Variational tetrahedral
+// meshing", SIGGRAPH 2005), by the full step, or a half or a quarter of it.
+//
+// Why: the lattice's tets next to a cut are shaped by the cut, and its
+// vertices there stay where the lattice put them; moving them towards the
+// cut's side evens those tets out. Vertices on an interface or the outer
+// boundary never move, so the interfaces, the boundary and every
+// material's volume stay exactly as they were (the tets of a vertex on no
+// interface are all of one material, and their union does not change).
+//
+// A move is kept only if, over the vertex's tets, the smallest dihedral
+// angle does not fall, the largest does not rise, the smallest radius ratio
+// does not fall, no more of them have a dihedral angle outside
+// [below_deg, above_deg] (the repair's bounds) and the mean radius ratio
+// rises: the model's extremes never get worse and no tet turns bad. Vertices are processed in colour classes (no two of a class
+// share a tet; greedy colouring in vertex order), each class in parallel:
+// the result does not depend on the thread count.
+#pragma once
+#include <cstddef>
+
+#include "runtime/tet_model.h"
+
+namespace strata {
+
+struct OdtSmoothingOptions {
+    // One sweep gives most of the gain (bench/bench_interior_smoothing.cpp:
+    // a second adds 10-40 % of the first one's for about as much time again).
+    int sweeps = 1;
+    double below_deg = 12, above_deg = 162;
+};
+
+struct OdtSmoothingStats {
+    std::size_t candidates = 0;  // vertices on no interface or boundary
+    std::size_t moves = 0;       // accepted moves, over all sweeps
+    double mean_radius_ratio_before = 0, mean_radius_ratio_after = 0;
+    double seconds = 0;
+};
+
+// Leaves tets, materials and adjacency as they are (builds the adjacency
+// first if the model has none).
+OdtSmoothingStats smooth_interior_vertices(TetModel& model, const OdtSmoothingOptions& options = {});
+
+}  // namespace strata

@@ -1,0 +1,146 @@
+// smooth_interior_vertices: on the warped lattice of the nested spheres the
+// vertices on no interface move, the interfaces, the boundary, the tets and
+// every material's volume stay exactly as they were, no extreme of the
+// shape measures gets worse and the mean radius ratio rises; the result is
+// the same on one thread as on two; and a displaced centre vertex of a
+// symmetric star moves back towards the centre. Which vertices may move is
+// worked out here from the faces, independently of the runtime.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "runtime/lattice_mesher.h"
+#include "runtime/model_check.h"
+#include "runtime/odt_smoothing.h"
+#include "runtime/tet_quality.h"
+#include "tet_test_util.h"
+
+namespace strata {
+namespace {
+
+using namespace strata::test;
+
+// Vertices of a face that is on the boundary or between two materials,
+// found by matching sorted faces (no use of the model's neighbours).
+std::set<int32_t> interface_vertices(const TetModel& m) {
+    std::map<std::array<int32_t, 3>, std::vector<MaterialId>> faces;
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int f = 0; f < 4; ++f) {
+            std::array<int32_t, 3> key;
+            int n = 0;
+            for (int i = 0; i < 4; ++i)
+                if (i != f) key[n++] = m.tets[t][i];
+            std::sort(key.begin(), key.end());
+            faces[key].push_back(m.tet_material[t]);
+        }
+    std::set<int32_t> out;
+    for (const auto& [key, mats] : faces)
+        if (mats.size() == 1 || mats[0] != mats[1]) out.insert(key.begin(), key.end());
+    return out;
+}
+
+std::vector<double> material_volumes(const TetModel& m) {
+    std::vector<double> v(static_cast<std::size_t>(m.materials.size()), 0.0);
+    for (int32_t t = 0; t < m.num_tets(); ++t) v[m.tet_material[t]] += m.tet_volume(t);
+    return v;
+}
+
+TEST(OdtSmoothing, MovesOnlyVerticesOnNoInterfaceAndNeverWorsensTheExtremes) {
+    const TetModel before = mesh_lattice(nested_layers(20), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel m = before;
+    const std::set<int32_t> fixed = interface_vertices(before);
+    std::set<int32_t> used;
+    for (const Tet& t : before.tets) used.insert(t.begin(), t.end());
+
+    const OdtSmoothingStats st = smooth_interior_vertices(m);
+    EXPECT_EQ(st.candidates, used.size() - fixed.size());
+    EXPECT_GT(st.moves, st.candidates / 10);
+
+    // the tets, their materials and every vertex on an interface or the
+    // boundary are exactly as before; only the others moved
+    EXPECT_EQ(m.tets, before.tets);
+    EXPECT_EQ(m.tet_material, before.tet_material);
+    ASSERT_EQ(m.positions.size(), before.positions.size());
+    std::size_t moved = 0;
+    for (int32_t v = 0; v < m.num_vertices(); ++v) {
+        const bool same = m.positions[v].x == before.positions[v].x && m.positions[v].y == before.positions[v].y &&
+                          m.positions[v].z == before.positions[v].z;
+        if (fixed.count(v)) {
+            EXPECT_TRUE(same) << "interface vertex " << v << " moved";
+        }
+        moved += !same;
+    }
+    EXPECT_GT(moved, 0u);
+    EXPECT_LE(moved, st.moves);
+
+    // volumes: the union of a moved vertex's tets is unchanged
+    const std::vector<double> v0 = material_volumes(before), v1 = material_volumes(m);
+    for (std::size_t i = 0; i < v0.size(); ++i) EXPECT_NEAR(v1[i], v0[i], 1e-12 * v0[i]) << "material " << i;
+
+    const ModelCheck check = check_model(m);
+    EXPECT_TRUE(check.conforming());
+    EXPECT_EQ(check.nonpositive_tets, 0u);
+    const QualityStats q0 = measure_quality(before), q1 = measure_quality(m);
+    EXPECT_GE(q1.min_dihedral_deg, q0.min_dihedral_deg);
+    EXPECT_LE(q1.max_dihedral_deg, q0.max_dihedral_deg);
+    EXPECT_GE(q1.min_radius_ratio, q0.min_radius_ratio);
+    EXPECT_GT(q1.mean_radius_ratio, q0.mean_radius_ratio + 0.003);
+    EXPECT_NEAR(st.mean_radius_ratio_before, q0.mean_radius_ratio, 1e-9);
+    EXPECT_NEAR(st.mean_radius_ratio_after, q1.mean_radius_ratio, 1e-9);
+    // no tet turned bad
+    EXPECT_LE(survey_bad_tets(m, 12, 162).count, survey_bad_tets(before, 12, 162).count);
+}
+
+TEST(OdtSmoothing, GivesTheSameModelOnOneThreadAsOnTwo) {
+    const TetModel lattice = mesh_lattice(nested_layers(16), table({"crust", "mantle", "core"}), quiet_lattice());
+    TetModel one = lattice, two = lattice;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        smooth_interior_vertices(one);
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        smooth_interior_vertices(two);
+    }
+    ASSERT_EQ(one.positions.size(), two.positions.size());
+    for (std::size_t v = 0; v < one.positions.size(); ++v) {
+        ASSERT_EQ(one.positions[v].x, two.positions[v].x) << v;
+        ASSERT_EQ(one.positions[v].y, two.positions[v].y) << v;
+        ASSERT_EQ(one.positions[v].z, two.positions[v].z) << v;
+    }
+}
+
+// A regular octahedron around one vertex: the optimal Delaunay position of
+// the centre is the octahedron's centre, by symmetry. Displaced, the centre
+// moves back towards it, and the eight tets get rounder.
+TEST(OdtSmoothing, MovesADisplacedCentreTowardsItsSymmetricPosition) {
+    TetModel m;
+    m.materials = table({"a"});
+    m.positions = {{0.17, -0.11, 0.07}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (int sx : {1, 2})
+        for (int sy : {3, 4})
+            for (int sz : {5, 6}) {
+                Tet t{0, sx, sy, sz};
+                if (signed_volume(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]) < 0)
+                    std::swap(t[2], t[3]);
+                m.tets.push_back(t);
+            }
+    m.tet_material.assign(m.tets.size(), 0);
+    m.rebuild_adjacency();
+    const double rr0 = measure_quality(m).mean_radius_ratio;
+    const double d0 = length(m.positions[0]);
+    OdtSmoothingOptions o;
+    o.sweeps = 3;
+    const OdtSmoothingStats st = smooth_interior_vertices(m, o);
+    EXPECT_EQ(st.candidates, 1u);
+    EXPECT_GE(st.moves, 1u);
+    EXPECT_LT(length(m.positions[0]), 0.5 * d0);
+    EXPECT_GT(measure_quality(m).mean_radius_ratio, rr0);
+    for (int v = 1; v < 7; ++v) EXPECT_EQ(length(m.positions[v]), 1.0);
+}
+
+}  // namespace
+}  // namespace strata
