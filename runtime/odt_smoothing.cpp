@@ -31,6 +31,8 @@ struct StarShape {
     double cos_smallest = -INFINITY, cos_largest = INFINITY;  // of the smallest and the largest dihedral angle
     double min_rr = INFINITY, sum_rr = 0;
     int outside = 0;  // tets with a dihedral angle outside the bounds
+    // the tets (their tets in the star) that hold the three extremes
+    const int32_t* worst[3] = {nullptr, nullptr, nullptr};
 };
 
 struct Bounds {
@@ -95,12 +97,32 @@ StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec
             s.valid = false;
             return s;
         }
-        s.min_rr = std::min(s.min_rr, rr);
+        if (rr < s.min_rr) s.min_rr = rr, s.worst[0] = t;
+        if (small > s.cos_smallest) s.cos_smallest = small, s.worst[1] = t;
+        if (large < s.cos_largest) s.cos_largest = large, s.worst[2] = t;
         s.sum_rr += rr;
-        s.cos_smallest = std::max(s.cos_smallest, small), s.cos_largest = std::min(s.cos_largest, large);
         if (bounds) s.outside += small > bounds->cos_below || large < bounds->cos_above;
     }
     return s;
+}
+
+// True if v at `at` makes one of the tets holding `was`'s extremes worse
+// than that extreme (then the whole star is worse: the move fails exactly
+// as star_shape would fail it, at a fraction of the cost).
+bool worsens_an_extreme(const TetModel& m, int32_t v, const Vec3& at, const StarShape& was) {
+    for (int e = 0; e < 3; ++e) {
+        if (!was.worst[e] || (e > 0 && was.worst[e] == was.worst[0]) || (e == 2 && was.worst[2] == was.worst[1]))
+            continue;
+        Vec3 p[4];
+        for (int i = 0; i < 4; ++i) {
+            const int32_t x = m.tets[*was.worst[e]][i];
+            p[i] = x == v ? at : m.positions[x];
+        }
+        double rr, small, large;
+        if (!tet_shape(p[0], p[1], p[2], p[3], rr, small, large)) return true;
+        if (rr < was.min_rr || small > was.cos_smallest || large < was.cos_largest) return true;
+    }
+    return false;
 }
 
 bool better_ratios(const StarShape& now, const StarShape& was) {
@@ -130,6 +152,7 @@ bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bou
     const StarShape was = star_shape(m, stars, v, from, &bounds);
     for (double step : {1.0, 0.5, 0.25}) {
         const Vec3 p = from + (target - from) * step;
+        if (worsens_an_extreme(m, v, p, was)) continue;
         const StarShape now = star_shape(m, stars, v, p, &bounds);
         if (!better_ratios(now, was) || !better_angles(now, was)) continue;
         m.positions[v] = p;
