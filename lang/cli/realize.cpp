@@ -65,6 +65,7 @@ private:
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
+    void smooth_free_vertices(TetModel& model, const std::string& name);
     void warn_thin_layers(const Scene& scene, double h, bool adaptive);
     void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h, bool adaptive);
 
@@ -284,8 +285,25 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
     report_note(line);
 }
 
+// Every model but one kept as cut (--no-repair) ends with its vertices on
+// no interface smoothed (runtime/odt_smoothing.h): rounder tets next to the
+// cuts, the interfaces and volumes exactly as they are.
+void Realizer::smooth_free_vertices(TetModel& model, const std::string& name) {
+    OdtSmoothingOptions o;
+    o.below_deg = kGoodMinDihedralDeg, o.above_deg = kGoodMaxDihedralDeg;
+    const OdtSmoothingStats st = smooth_interior_vertices(model, o);
+    if (options_.verbosity > 1) {
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      ": smoothing: %zu moves of the %zu vertices on no interface, mean radius ratio %.3f -> %.3f, %.2f s",
+                      st.moves, st.candidates, st.mean_radius_ratio_before, st.mean_radius_ratio_after, st.seconds);
+        report_note("strata: " + name + note);
+    }
+}
+
 // Paper §4.4 after the lattice: TetGen on its interfaces, improvement and
-// simplification toward a tet count, or (--repair) repair of the bad tets. A
+// simplification toward a tet count, or (--repair) repair of the bad tets;
+// then (unless --no-repair) the smoothing of the vertices on no interface. A
 // volume's own tets/mesher win over the command line's. h: the lattice
 // spacing (the tolerances are in h; estimating it from cut-heavy models
 // comes out too small). min_accuracy: LatticeStats::min_accuracy (where
@@ -301,6 +319,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.length_scale = h;
         o.progress = options_.verbosity > 0;
         model = guarded(node.range, [&] { return mesh_tetgen(model, o); });
+        if (options_.repair) smooth_free_vertices(model, name);
     } else if (target > 0 || options_.improve) {
         ImproveOptions o;
         o.target_tets = target;
@@ -310,6 +329,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
                          std::to_string(target) + ") without degrading interfaces further");
+        if (options_.repair) smooth_free_vertices(model, name);
     } else if (options_.repair) {
         // Repair what warping left (tets under 12 or over 162 degrees, near
         // junctions and procedural boundaries), by default: only the bad tets
@@ -328,11 +348,6 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
             strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
             model = std::move(repaired);
-            // then the vertices on no interface, for rounder tets next to
-            // the cuts (interfaces and volumes stay exactly as they are)
-            OdtSmoothingOptions so;
-            so.below_deg = kGoodMinDihedralDeg, so.above_deg = kGoodMaxDihedralDeg;
-            const OdtSmoothingStats smoothed = smooth_interior_vertices(model, so);
             if (options_.verbosity > 1)
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
                             " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
@@ -346,15 +361,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                                        " h, all coarsened by accuracy"
                                  : std::string()) +
                             "), " + std::to_string(stats.seconds) + " s");
-            if (options_.verbosity > 1) {
-                char note[200];
-                std::snprintf(note, sizeof note,
-                              ": smoothing: %zu moves of the %zu vertices on no interface, mean radius ratio %.3f -> "
-                              "%.3f, %.2f s",
-                              smoothed.moves, smoothed.candidates, smoothed.mean_radius_ratio_before,
-                              smoothed.mean_radius_ratio_after, smoothed.seconds);
-                report_note("strata: " + name + note);
-            }
+            smooth_free_vertices(model, name);
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
         }
     }

@@ -225,6 +225,17 @@ TEST(QualityScripts, RepairEndsBySmoothingTheVerticesOnNoInterface) {
     ASSERT_EQ(n.exit_code, 0) << n.err;
     EXPECT_EQ(n.err.find("smoothing:"), std::string::npos) << n.err;
     EXPECT_LT(angles_of(dir, "n.vtu").mean_radius_ratio, after);
+    // improved, simplified and TetGen models end with it too (at 10 cells, for time)
+    write_file(dir / "s.vol", std::regex_replace(read_file(dir / "b.vol"), std::regex("resolution = 20"), "resolution = 10"));
+    for (const std::string options : {"--improve", "--tets 4000", "--mesher tetgen"}) {
+        auto o = run_strata("run s.vol -o o.vtu -v " + options, dir);
+        ASSERT_EQ(o.exit_code, 0) << options << "\n" << o.err;
+        ASSERT_TRUE(std::regex_search(o.err, m, std::regex("smoothing: [0-9]+ moves of the [0-9]+ vertices on no interface, "
+                                                           "mean radius ratio ([0-9.]+) -> ([0-9.]+)")))
+            << options << "\n" << o.err;
+        EXPECT_GE(std::stod(m[2]), std::stod(m[1])) << options;
+        EXPECT_NEAR(angles_of(dir, "o.vtu").mean_radius_ratio, std::stod(m[2]), 0.0005) << options;
+    }
 }
 
 TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
