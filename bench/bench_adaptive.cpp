@@ -24,6 +24,9 @@
 // model sampled finer with `accuracy` coarsens everywhere else.
 //
 // BENCH_WARP=x: LatticeOptions::warp for every row (default 0.3).
+// BENCH_RR=1: each row's tets by volume (powers of 2 of h^3) with their
+// mean radius ratio (Kuhn tets of one cell have h^3 / 6 and 0.717, BCC tets
+// h^3 / 12 and 0.949; cut tets are smaller).
 // BENCH_WORST=1: each time a row's largest error grows, print the point,
 // its interface, its triangle's edges (in h) and the sampled field there
 // (trilinear): is the error the samples' or the mesh's?
@@ -128,6 +131,18 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     QualityStats q = measure_quality(m);
     r.min_dih = q.min_dihedral_deg, r.max_dih = q.max_dihedral_deg, r.mean_rr = q.mean_radius_ratio;
     r.below12 = count_tets_below_dihedral(m, 12.0);
+    if (std::getenv("BENCH_RR")) {
+        double sum[40] = {}, cnt[40] = {};
+        for (int32_t t = 0; t < m.num_tets(); ++t) {
+            const auto& T = m.tets[t];
+            const double v = m.tet_volume(t) / (r.h * r.h * r.h);
+            int b = std::clamp(static_cast<int>(std::floor(std::log2(std::max(v, 1e-12)))) + 20, 0, 39);
+            sum[b] += tet_radius_ratio(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
+            cnt[b] += 1;
+        }
+        for (int b = 0; b < 40; ++b)
+            if (cnt[b]) std::fprintf(stderr, "  vol 2^%d h3: %8.0f tets, mean RR %.3f\n", b - 20, cnt[b], sum[b] / cnt[b]);
+    }
     r.conforming = check_model(m).conforming();
     std::vector<double> vol(static_cast<std::size_t>(mt.size()), 0.0);
     for (int32_t t = 0; t < m.num_tets(); ++t) vol[m.tet_material[t]] += m.tet_volume(t);

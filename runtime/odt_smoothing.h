@@ -1,5 +1,6 @@
 // Smoothing of the vertices that lie on no interface: the last step of
-// `strata run`'s repair. Each such vertex moves towards the volume-weighted
+// every model `strata run` does not keep as cut (after repair, --improve,
+// --tets or TetGen; lang/cli/realize.cpp). Each such vertex moves towards the volume-weighted
 // mean of the circumcentres of its tets, the minimiser of the optimal
 // Delaunay triangulation energy over its star (L. Chen and J. Xu, "Optimal
 // Delaunay triangulations", J. Comput. Math. 22, 2004; P. Alliez,
@@ -17,9 +18,10 @@
 // angle does not fall, the largest does not rise, the smallest radius ratio
 // does not fall, no more of them have a dihedral angle outside
 // [below_deg, above_deg] (the repair's bounds) and the mean radius ratio
-// rises: the model's extremes never get worse and no tet turns bad. Vertices are processed in colour classes (no two of a class
-// share a tet; greedy colouring in vertex order), each class in parallel:
-// the result does not depend on the thread count.
+// rises: the model's extremes never get worse and no tet turns bad.
+// Vertices are processed in colour classes (no two of a class share a tet;
+// greedy colouring in vertex order), each class in parallel: the result
+// does not depend on the thread count.
 #pragma once
 #include <cstddef>
 
