@@ -65,7 +65,8 @@ bool tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, doubl
 
 // Vertex-to-tet incidence in compressed rows.
 struct Stars {
-    std::vector<int32_t> first, tets;
+    std::vector<std::size_t> first;  // 4 entries a tet: past 2^31 for 540 M tets
+    std::vector<int32_t> tets;
     const int32_t* begin(int32_t v) const { return tets.data() + first[v]; }
     const int32_t* end(int32_t v) const { return tets.data() + first[v + 1]; }
 };
@@ -77,7 +78,7 @@ Stars build_stars(const TetModel& m) {
         for (int32_t x : t) ++s.first[x + 1];
     std::partial_sum(s.first.begin(), s.first.end(), s.first.begin());
     s.tets.resize(m.tets.size() * 4);
-    std::vector<int32_t> at(s.first.begin(), s.first.end() - 1);
+    std::vector<std::size_t> at(s.first.begin(), s.first.end() - 1);
     for (int32_t t = 0; t < m.num_tets(); ++t)
         for (int32_t x : m.tets[t]) s.tets[at[x]++] = t;  // increasing tet order within each star
     return s;
