@@ -21,9 +21,8 @@ std::vector<std::array<int, 3>> make_bcc_band(int nx, int ny, int nz, std::vecto
     };
     auto point_id = [&](int i, int j, int k) { return static_cast<int32_t>((static_cast<std::size_t>(k) * ny + j) * nx + i); };
 
-    // Per cell: its Kuhn (one-cell) tets, and whether a coarser tet's
-    // bounding box reaches into it (conservative: "may hold a coarser tet").
-    std::vector<uint8_t> finest(ncells, 0), coarse(ncells, 0);
+    // Per cell: its Kuhn (one-cell) tets.
+    std::vector<uint8_t> finest(ncells, 0);
     std::vector<int64_t> cell_of(tets.size(), -1);
     for (std::size_t t = 0; t < tets.size(); ++t) {
         int lo[3], hi[3];
@@ -36,28 +35,14 @@ std::vector<std::array<int, 3>> make_bcc_band(int nx, int ny, int nz, std::vecto
             const std::size_t c = cell_id(lo[0], lo[1], lo[2]);
             cell_of[t] = static_cast<int64_t>(c);
             ++finest[c];
-        } else {
-            for (int k = lo[2]; k < hi[2]; ++k)
-                for (int j = lo[1]; j < hi[1]; ++j)
-                    for (int i = lo[0]; i < hi[0]; ++i) coarse[cell_id(i, j, k)] = 1;
         }
     }
-    // A face neighbour is compatible if only Kuhn tets of its own can touch
-    // the shared face (or it lies beyond the lattice).
-    auto compatible = [&](int i, int j, int k) {
-        if (i < 0 || j < 0 || k < 0 || i >= cn[0] || j >= cn[1] || k >= cn[2]) return true;
-        const std::size_t c = cell_id(i, j, k);
-        return finest[c] == 6 || !coarse[c];
-    };
     std::vector<int32_t> slot(ncells, -1);
     for (int k = 0; k < cn[2]; ++k)
         for (int j = 0; j < cn[1]; ++j)
             for (int i = 0; i < cn[0]; ++i) {
                 const std::size_t c = cell_id(i, j, k);
                 if (finest[c] != 6 || !wants(i, j, k)) continue;
-                if (!compatible(i - 1, j, k) || !compatible(i + 1, j, k) || !compatible(i, j - 1, k) ||
-                    !compatible(i, j + 1, k) || !compatible(i, j, k - 1) || !compatible(i, j, k + 1))
-                    continue;
                 slot[c] = static_cast<int32_t>(out.size());
                 out.push_back({i, j, k});
             }

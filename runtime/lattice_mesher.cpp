@@ -550,15 +550,17 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
     return accurate ? CellVerdict::Keep : CellVerdict::Refine;
 }
 
-// BCC band: a level that must stay fine (accuracy 0) within two cells of a
+// BCC band: a level that must stay fine (accuracy 0) within one cell of a
 // tet's bounding box [lo, hi] makes the tet fine too, so the cells the
-// level crosses and their face neighbours have fine neighbours and become
-// BCC cells (generate_adaptive_tets).
+// level crosses and their face neighbours are fine and become BCC cells
+// (generate_adaptive_tets), the crossed cells' faces all BCC faces. (Two
+// cells until session 9, when BCC cells next to coarser tets became
+// possible: the same interfaces with 4-16 % fewer tets.)
 bool Mesher::close_to_fine_level(const int* lo, const int* hi) const {
     if (!opt_.adaptive_bcc) return false;
     int dlo[3], dhi[3];
     const int n[3] = {g_.nx, g_.ny, g_.nz};
-    for (int a = 0; a < 3; ++a) dlo[a] = std::max(0, lo[a] - 2), dhi[a] = std::min(n[a] - 1, hi[a] + 2);
+    for (int a = 0; a < 3; ++a) dlo[a] = std::max(0, lo[a] - 1), dhi[a] = std::min(n[a] - 1, hi[a] + 1);
     for (int w = 0; w < nvol_; ++w) {
         const VolumeInfo& vi = vols_[w];
         bool any = false;
@@ -624,34 +626,13 @@ void Mesher::generate_adaptive_tets() {
     std::vector<Tet> tets = graded_lattice_tets(
         g_.nx, g_.ny, g_.nz, [&](const LatticeTet& t) { return adaptive_verdict(t); }, go, &gs);
     if (opt_.adaptive_bcc) {
-        // cells a level crosses (by their corners' samples)
-        auto crossed = [&](int i, int j, int k) {
-            for (int w = 0; w < nvol_; ++w) {
-                double mn = INFINITY, mx = -INFINITY;
-                for (int q = 0; q < 8; ++q) {
-                    const double x = vols_[w].samples[g_.index(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1))];
-                    mn = std::min(mn, x), mx = std::max(mx, x);
-                }
-                for (double L : vols_[w].levels)
-                    if (L >= mn - vols_[w].eps && L <= mx + vols_[w].eps) return true;
-            }
-            return false;
-        };
-        // ... and their face neighbours: a level between two cell centres
-        // crosses their BCC edge (as in the uniform lattice) instead of the
-        // pyramid tets of a cell next to Kuhn ones
-        auto wanted = [&](int i, int j, int k) {
-            if (crossed(i, j, k)) return true;
-            const int n[3] = {g_.nx - 1, g_.ny - 1, g_.nz - 1};
-            for (int a = 0; a < 3; ++a)
-                for (int d : {-1, 1}) {
-                    int c[3] = {i, j, k};
-                    c[a] += d;
-                    if (c[a] >= 0 && c[a] < n[a] && crossed(c[0], c[1], c[2])) return true;
-                }
-            return false;
-        };
-        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, wanted, G_);
+        // every cell whose six Kuhn tets are there: the cells a level
+        // crosses and their face neighbours (a level between two cell
+        // centres crosses their BCC edge, as in the uniform lattice), and the
+        // other fine cells the grading leaves around them, whose Kuhn tets
+        // (radius ratio 0.717, against the BCC tets' 0.949) were half the
+        // tets on the nested spheres at 96 cells
+        const auto cells = detail::make_bcc_band(g_.nx, g_.ny, g_.nz, tets, [](int, int, int) { return true; }, G_);
         if (static_cast<std::size_t>(G_) + cells.size() >= static_cast<std::size_t>(INT32_MAX) / 2)
             throw RuntimeError(ErrorKind::Resource, "the adaptive lattice needs more than 2^30 vertices; lower the resolution");
         npos_.resize(cells.size());

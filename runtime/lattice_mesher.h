@@ -55,11 +55,11 @@ struct LatticeOptions {
     // to 2^adaptive_levels cells) elsewhere, conforming, no hanging nodes.
     bool adaptive = false;
     int adaptive_levels = 3;
-    // Adaptive: the cells a fine level crosses and their face neighbours
-    // become BCC cells (runtime/adaptive_bcc_band.h: 12 tets, a centre with
-    // tricubic values), so the interfaces there are the uniform BCC
-    // lattice's; false: Kuhn tets (6 a cell, long diagonals: about 1.3-4x
-    // the interface error).
+    // Adaptive: the lattice stays fine one cell around the cells a fine
+    // level crosses, and every fine cell becomes a BCC cell
+    // (runtime/adaptive_bcc_band.h: 12 tets, a centre with tricubic values),
+    // so the interfaces there are the uniform BCC lattice's; false: Kuhn
+    // tets (6 a cell, long diagonals: about 1.3-4x the interface error).
     bool adaptive_bcc = true;
     // Background lattice of the uniform path (ignored when adaptive). Bcc
     // has 12 tets a cell against 5 (about 2.3x the tets at the same

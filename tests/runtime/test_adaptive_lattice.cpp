@@ -98,8 +98,10 @@ TEST(AdaptiveBccBand, BccCellsKeepTheGradedLatticeConforming) {
 // coarsest uniform (default: warped BCC) lattice at least as accurate. The
 // BCC band makes the interfaces those of the uniform lattice at the same
 // spacing, so the match is at the same resolution, and the ratio falls as
-// the lattice is refined (78 % at 48 cells, 56 % at 96, 37 % at 160:
-// bench/bench_adaptive.cpp).
+// the lattice is refined (bench/bench_adaptive.cpp: 88 % at 48 cells, 54 %
+// at 96, 35 % at 160 by the RMS fit; 78 %, 56 % and 38 % before session 9
+// made every fine cell a BCC cell, which also lifted the mean radius ratio
+// from 0.77-0.80 to 0.83-0.87).
 TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) {
     const MaterialTable mt = table({"crust", "mantle", "core"});
     const TetModel a = mesh_lattice(nested_layers(48), mt, adaptive(0));
@@ -109,6 +111,7 @@ TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) 
     const QualityStats q = measure_quality(a);
     EXPECT_GE(q.min_dihedral_deg, 12.0);
     EXPECT_LE(q.max_dihedral_deg, 162.0);
+    EXPECT_GE(q.mean_radius_ratio, 0.8);  // the goal (0.79 with Kuhn tets in the fine cells)
     const double err = interface_error(a);
     std::size_t uniform = 0;
     int cells = 0;
@@ -118,7 +121,7 @@ TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) 
     }
     ASSERT_GT(uniform, 0u) << "no uniform lattice up to 48 cells reaches the adaptive error " << err;
     const double ratio48 = static_cast<double>(a.tets.size()) / uniform;
-    EXPECT_LT(ratio48, 0.85) << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells
+    EXPECT_LT(ratio48, 0.95) << a.tets.size() << " adaptive tets, error " << err << "; uniform BCC at " << cells
                              << " cells: " << uniform;
     // the same at 32 cells: equal errors at equal spacing, a larger ratio
     const TetModel a32 = mesh_lattice(nested_layers(32), mt, adaptive(0));
