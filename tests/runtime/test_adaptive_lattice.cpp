@@ -111,7 +111,7 @@ TEST(AdaptiveLattice, FewerTetsThanTheUniformBccLatticeAtTheSameInterfaceError) 
     const QualityStats q = measure_quality(a);
     EXPECT_GE(q.min_dihedral_deg, 12.0);
     EXPECT_LE(q.max_dihedral_deg, 162.0);
-    EXPECT_GE(q.mean_radius_ratio, 0.8);  // the goal (0.79 with Kuhn tets in the fine cells)
+    EXPECT_GE(q.mean_radius_ratio, 0.8);  // the goal: every fine cell a BCC cell
     const double err = interface_error(a);
     std::size_t uniform = 0;
     int cells = 0;

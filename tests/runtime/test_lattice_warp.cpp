@@ -196,6 +196,7 @@ TEST(AdaptiveLattice, FewerTetsAtTheSameInterfaces) {
     // (0.93 at 48 cells: nearly every cell is fine in these shells, and
     // fine cells are BCC cells, 12 tets each, as in the uniform lattice)
     EXPECT_LT(a.num_tets(), u.num_tets() * 19 / 20);
+    EXPECT_GE(measure_quality(a).mean_radius_ratio, 0.8);  // every fine cell a BCC cell
     EXPECT_LT(nested_volume_error(a), 0.01);
     EXPECT_LT(nested_interface_distance(a), 0.1 * h);
     // Kuhn tets (45..120 degrees) cut after warping: a little below the
