@@ -555,7 +555,7 @@ CellVerdict Mesher::adaptive_verdict(const LatticeTet& t) const {
 // level crosses and their face neighbours are fine and become BCC cells
 // (generate_adaptive_tets), the crossed cells' faces all BCC faces. (Two
 // cells until session 9, when BCC cells next to coarser tets became
-// possible: the same interfaces with 4-16 % fewer tets.)
+// possible; one cell keeps the same interfaces.)
 bool Mesher::close_to_fine_level(const int* lo, const int* hi) const {
     if (!opt_.adaptive_bcc) return false;
     int dlo[3], dhi[3];
