@@ -1,12 +1,13 @@
 // ODT smoothing of the vertices on no interface (see odt_smoothing.h).
 #include "runtime/odt_smoothing.h"
 
-#include <tbb/parallel_for.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <vector>
 
