@@ -103,32 +103,71 @@ std::map<std::pair<int, int>, long> topology_signature(const TetModel& m) {
 
 }  // namespace
 
+namespace {
+
+// The second pass's counts added to the first's; what is left, the second's.
+void add_second_pass(ImproveStats& first, const ImproveStats& second, double tolerance) {
+    first.flips_23 += second.flips_23, first.flips_32 += second.flips_32;
+    first.flips_22 += second.flips_22, first.flips_44 += second.flips_44;
+    first.edge_removals += second.edge_removals;
+    first.collapses += second.collapses, first.smooths += second.smooths, first.relabels += second.relabels;
+    first.repair_tries += second.repair_tries;
+    first.seconds += second.seconds, first.setup_seconds += second.setup_seconds;
+    first.write_seconds += second.write_seconds;
+    first.bad_after = second.bad_after;
+    first.min_quality_after = second.min_quality_after;
+    first.min_dihedral_after = second.min_dihedral_after;
+    first.max_dihedral_after = second.max_dihedral_after;
+    first.tets_after = second.tets_after, first.vertices_after = second.vertices_after;
+    first.second_pass_tolerance = tolerance;
+}
+
+}  // namespace
+
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
-    const TetModel original = max_tolerance > options.interface_tolerance ? model : TetModel{};
+    const bool ladder = max_tolerance > options.interface_tolerance;
+    const TetModel original = ladder ? model : TetModel{};
     ImproveStats best = improve_mesh(model, options);
     best.final_interface_tolerance = options.interface_tolerance;
-    if (best.bad_after == 0 || !(max_tolerance > options.interface_tolerance)) return best;
+    if (best.bad_after == 0) return best;
     // A rung is kept only with the first repair's topology: a guard (with
     // more room, relabelling once pinched a foil 0.24 h thick to a point,
     // before tet_relabel.cpp kept boundaries manifold).
     const auto topology = topology_signature(model);
-    std::vector<double> rungs;
-    for (double t : {0.1, 0.2, 0.3})
-        if (t > options.interface_tolerance && t < max_tolerance) rungs.push_back(t);
-    rungs.push_back(max_tolerance);
-    for (double t : rungs) {
-        TetModel trial = original;
+    if (ladder) {
+        std::vector<double> rungs;
+        for (double t : {0.1, 0.2, 0.3})
+            if (t > options.interface_tolerance && t < max_tolerance) rungs.push_back(t);
+        rungs.push_back(max_tolerance);
+        for (double t : rungs) {
+            TetModel trial = original;
+            ImproveOptions o = options;
+            o.interface_tolerance = t;
+            o.max_interface_tolerance = std::max(options.max_interface_tolerance, t);
+            ImproveStats st = improve_mesh(trial, o);
+            st.final_interface_tolerance = t;
+            const bool better = st.bad_after < best.bad_after ||
+                                (st.bad_after == best.bad_after && st.min_dihedral_after > best.min_dihedral_after);
+            if (!better || topology_signature(trial) != topology) continue;
+            best = st;
+            model = std::move(trial);
+            if (best.bad_after == 0) return best;
+        }
+    }
+    // The second pass, unless the input was crowded with bad tets (features
+    // thinner than the lattice, which a second pass does not mend either:
+    // it would only double the repair's time there).
+    const bool crowded = static_cast<double>(best.bad_before) > options.repair_crowded_fraction * best.tets_before;
+    if (options.repair_second_pass_tolerance > 0 && !crowded) {
+        TetModel trial = model;
         ImproveOptions o = options;
-        o.interface_tolerance = t;
-        o.max_interface_tolerance = std::max(options.max_interface_tolerance, t);
-        ImproveStats st = improve_mesh(trial, o);
-        st.final_interface_tolerance = t;
-        const bool better = st.bad_after < best.bad_after ||
-                            (st.bad_after == best.bad_after && st.min_dihedral_after > best.min_dihedral_after);
-        if (!better || topology_signature(trial) != topology) continue;
-        best = st;
-        model = std::move(trial);
-        if (best.bad_after == 0) break;
+        o.interface_tolerance = std::min(best.final_interface_tolerance, options.repair_second_pass_tolerance);
+        o.max_interface_tolerance = std::max(options.max_interface_tolerance, o.interface_tolerance);
+        const ImproveStats st = improve_mesh(trial, o);
+        if (st.bad_after < best.bad_after && topology_signature(trial) == topology) {
+            add_second_pass(best, st, o.interface_tolerance);
+            model = std::move(trial);
+        }
     }
     return best;
 }

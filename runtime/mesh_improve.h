@@ -123,6 +123,26 @@ struct ImproveOptions {
     // almond candy 2 0.6 %) get every try they need.
     double repair_crowded_fraction = 0.02;
     int repair_crowded_tries = 2;
+    // Smoothing a vertex whose star keeps a bad tet after the Laplacian and
+    // gradient steps: a compass search on the star's minimum score (26
+    // directions, steps 0.2 h halving to 0.0125 h). The gradient step
+    // follows one worst tet at a time and stalls where two bad tets of the
+    // star pull the vertex apart. The layered armadillo sampled at 288
+    // cells with accuracy 0.3 h (octree lattice, session 11): without it,
+    // a cluster of 5-6 needles along a knife edge of the skin's inner level
+    // survives every rung of the tolerance ladder. Not where the input is
+    // crowded with bad tets (repair_crowded_fraction).
+    bool repair_compass_search = true;
+    // repair_with_tolerance_ladder: where the kept repair still leaves bad
+    // tets (and the input was not crowded, see above), the kept model is
+    // repaired once more, its interfaces now the reference, at
+    // min(kept tolerance, this) * h; kept if it leaves fewer bad tets with
+    // the same topology. 0 = no second pass. A fresh pass starts from
+    // shapes the first one reached, with fresh try counts: on the armadillo
+    // at 200 and 288 cells (octree, accuracy 0.2-0.5 h) the last 4-5 bad
+    // tets go, where raising the first pass's tolerance or its try and
+    // action limits does not (session 11).
+    double repair_second_pass_tolerance = 0.1;
     // Volume-preserving placement of interface vertices. Smoothing: after
     // the move along the interface, remove the displacement's component
     // along the gradient of the material volume on one side, so the
@@ -161,6 +181,10 @@ struct ImproveStats {
     double min_dihedral_before = 0, min_dihedral_after = 0;
     double max_dihedral_before = 0, max_dihedral_after = 0;
     std::size_t repair_tries = 0;
+    // repair_with_tolerance_ladder: the tolerance (in h) of a second pass
+    // that was kept (0: none). The interfaces then lie within
+    // final_interface_tolerance + this of the unrepaired ones.
+    double second_pass_tolerance = 0;
     double setup_seconds = 0, write_seconds = 0;
 };
 
@@ -190,8 +214,11 @@ double coarsened_repair_tolerance(double min_accuracy, double h);
 // 4, 13, 0, 0, 8 bad tets; at 144 cells (accuracy 0.2 and 0.4 h, 3 or 5
 // bisection levels) 0.05 h left 3-11 tets at 10.1-11.95 degrees and 0.3 h
 // none, with no growth of the interface's distance from the level set
-// (bench_adaptive). The stats are the kept repair's;
-// final_interface_tolerance is its tolerance.
+// (bench_adaptive). Then, if bad tets remain, the second pass
+// (ImproveOptions::repair_second_pass_tolerance). The stats are the kept
+// repair's, with the second pass's counts added (bad_before stays the
+// first's); final_interface_tolerance is the kept rung's tolerance and
+// second_pass_tolerance the second pass's, if kept.
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance);
 
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in

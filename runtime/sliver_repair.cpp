@@ -130,8 +130,13 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
     }
     std::vector<uint8_t> fails(n0, 0);
     int max_fails = options.repair_max_tries_per_tet > 0 ? std::min(options.repair_max_tries_per_tet, 255) : 256;
-    if (options.repair_crowded_tries > 0 && static_cast<double>(st.bad_before) > options.repair_crowded_fraction * n0)
+    if (options.repair_crowded_tries > 0 && static_cast<double>(st.bad_before) > options.repair_crowded_fraction * n0) {
         max_fails = std::min(max_fails, std::min(options.repair_crowded_tries, 255));
+        // and no compass search: chasing the minimum of stars that cannot
+        // be mended distorts the tets around them (the raw 16-cell sphere
+        // lattice, 8 % bad: mean radius ratio 0.543 -> 0.535 with it)
+        w.opt.repair_compass_search = false;
+    }
     auto consider = [&](int32_t x) {
         if (static_cast<std::size_t>(x) >= queued.size()) queued.resize(w.tets.size(), 0);
         if (!w.alive[x] || queued[x] || !(w.quality[x] < below)) return;

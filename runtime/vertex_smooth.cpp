@@ -227,6 +227,38 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         }
         if (cur_q > before) best = cur, best_q = cur_q;
     }
+    // 3. repairing, while the star keeps a bad tet: a compass search on
+    // the star's minimum itself (26 directions, steps 0.2 h down to
+    // 0.0125 h). The ascent above follows one worst tet at a time, and
+    // where two bad tets of the star pull apart it stops after a step or
+    // two; the minimum over the star is what must rise.
+    if (repair && opt.repair_compass_search && !curve && best_q < dihedral.below_deg) {
+        Vec3 cur = best;
+        double cur_q = best_q;
+        static const std::vector<Vec3> dirs = [] {
+            std::vector<Vec3> d;
+            for (int a = -1; a <= 1; ++a)
+                for (int b = -1; b <= 1; ++b)
+                    for (int c = -1; c <= 1; ++c)
+                        if (a || b || c) d.push_back(normalize(Vec3{double(a), double(b), double(c)}));
+            return d;
+        }();
+        for (double step = 0.2; step > 0.01 && cur_q < dihedral.below_deg; step *= 0.5) {
+            for (int moves = 0; moves < 8; ++moves) {
+                Vec3 next = cur;
+                double next_q = cur_q;
+                for (const Vec3& d : dirs) {
+                    Vec3 p;
+                    if (!place(cur + d * (step * h), p)) continue;
+                    const double q = evaluate(p, next_q + kGain);
+                    if (q > 0) next = p, next_q = q;
+                }
+                if (next_q == cur_q) break;
+                cur = next, cur_q = next_q;
+            }
+        }
+        if (cur_q > best_q) best = cur, best_q = cur_q;
+    }
     if (!(best_q > before)) {
         pos[v] = old;
         if (!budget_refused) smooth_failed_[v] = clock, smooth_failed_tol_[v] = tol;

@@ -353,6 +353,9 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                                  ? ", interfaces allowed to move " + lang::number_text(stats.final_interface_tolerance) +
                                        " h, all coarsened by accuracy"
                                  : std::string()) +
+                            (stats.second_pass_tolerance > 0
+                                 ? ", then a second pass at " + lang::number_text(stats.second_pass_tolerance) + " h"
+                                 : std::string()) +
                             "), " + std::to_string(stats.seconds) + " s");
             smooth_free_vertices(model, name);
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");

@@ -150,23 +150,50 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     // recipe that meets the adaptive goal on the armadillo), with
     // the bench's skin of 0.03, on the bisection lattice. Where the skin's
     // inner level folds inside a limb, coarse tets left wedges that repair
-    // within 0.05 h could not reach (6 at 9.95 degrees); every interface
-    // being coarsened, repair may move them further
-    // (repair_with_tolerance_ladder), and folded slivers take their
-    // neighbours' material (runtime/tet_relabel.cpp).
+    // within 0.05 h could not reach (6 at 9.95 degrees) until session 8
+    // let repair move coarsened interfaces further; since session 11 the
+    // compass search of smoothing mends them within 0.05 h.
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo-adaptive");
     write_file(dir / "arm.vol", layered_armadillo("0.03", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));
     const std::string inc = shared_meshes_option();
     auto r = run_strata("run " + inc + "arm.vol -o m.vtu -v --lattice bisection", dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find(": bisection lattice "), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
-    // -v says how far repair let the interfaces move (above the default 0.05 h)
+    const Angles a = angles_of(dir, "m.vtu");
+    EXPECT_TRUE(a.conforming);
+    EXPECT_GE(a.min, 12.0);
+    EXPECT_LE(a.max, 162.0);
+}
+
+// The armadillo sampled at 288 cells and coarsened by accuracy 0.3 h on the
+// octree lattice: the model that comes within 0.1 h of the 36-cell spacing
+// of the true level sets (bench_adaptive: 0.079 h). Its last bad tets sit
+// along a knife edge of the skin's inner level and at two creases; they
+// take every stage of repair: the tolerance ladder (every interface is
+// coarsened, so repair may move them further than 0.05 h), relabelling of
+// folded slivers, the compass search and the second pass. Until session 11
+// 5-6 tets stayed outside the bounds, down to 9.6 degrees.
+TEST(QualityScripts, ArmadilloSampledAt288CellsMeetsTheAngleAndRadiusRatioGoals) {
+    if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
+    auto dir = temp_dir("quality-armadillo-288");
+    write_file(dir / "arm.vol", layered_armadillo("0.03", "resolution = 288\n  mesher = adaptive accuracy = 0.00105"));
+    auto r = run_strata("run " + shared_meshes_option() + "arm.vol -o m.vtu -v", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find(": octree lattice "), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("stay outside"), std::string::npos) << r.err;
+    // -v says how far repair let the interfaces move: further than the
+    // default 0.05 h, as every interface is coarsened, and at most 0.3 h,
+    // plus at most 0.1 h in a second pass
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("interfaces allowed to move ([0-9.]+) h, all coarsened by accuracy\\)")))
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("interfaces allowed to move ([0-9.]+) h, all coarsened by accuracy")))
         << r.err;
     EXPECT_GT(std::stod(m[1]), 0.05);
     EXPECT_LE(std::stod(m[1]), 0.3);
+    if (std::regex_search(r.err, m, std::regex("then a second pass at ([0-9.]+) h"))) {
+        EXPECT_LE(std::stod(m[1]), 0.1);
+    }
     // ... and that it gave folded slivers their neighbours' material (relabel_ok)
     ASSERT_TRUE(std::regex_search(r.err, m, std::regex("([0-9]+) relabelled"))) << r.err;
     EXPECT_GE(std::stoi(m[1]), 1);
@@ -174,6 +201,7 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     EXPECT_TRUE(a.conforming);
     EXPECT_GE(a.min, 12.0);
     EXPECT_LE(a.max, 162.0);
+    EXPECT_GE(a.mean_radius_ratio, 0.8);
 }
 
 // The same model on the default lattice for `accuracy`, the octree's graded

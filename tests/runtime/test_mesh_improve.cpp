@@ -607,7 +607,9 @@ TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
         const SampledScene s = wavy_candy(cells);
         const TetModel lattice = mesh_lattice(s, table({"candy", "frosting", "foil"}), quiet_lattice());
         // bounds stricter than the default leave bad tets for the ladder
-        const ImproveOptions o = repair_options(16, 150);
+        // (whose second pass TheSecondPassStartsFromTheKeptRung tests)
+        ImproveOptions o = repair_options(16, 150);
+        o.repair_second_pass_tolerance = 0;
         TetModel plain = lattice;
         const ImproveStats ps = improve_mesh(plain, o);
         TetModel same = lattice;
@@ -641,6 +643,54 @@ TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
         const auto v0 = material_volumes(lattice), v1 = material_volumes(m);
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
     }
+}
+
+// The ladder's second pass: where the kept rung leaves bad tets, the kept
+// model is repaired once more at min(its tolerance, 0.1 h) and that is kept
+// if it leaves fewer bad tets with the same topology; the result is the
+// model that two plain repairs in a row give, its stats the sum of both.
+TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
+    int second_passes = 0;
+    for (int cells : {16, 20, 24}) {
+        SCOPED_TRACE(cells);
+        const TetModel lattice = mesh_lattice(wavy_candy(cells), table({"candy", "frosting", "foil"}), quiet_lattice());
+        ImproveOptions o = repair_options(16, 150);
+        o.repair_crowded_fraction = 1;  // (strict bounds: no input counts as crowded)
+        ImproveOptions one = o;
+        one.repair_second_pass_tolerance = 0;
+        TetModel first = lattice;
+        const ImproveStats fs = repair_with_tolerance_ladder(first, one, 0.3);
+        TetModel want = first;
+        std::size_t want_bad = fs.bad_after;
+        double want_tol = 0;
+        if (fs.bad_after > 0) {
+            TetModel again = first;
+            ImproveOptions r = o;
+            r.interface_tolerance = std::min(fs.final_interface_tolerance, 0.1);
+            const ImproveStats as = improve_mesh(again, r);
+            if (as.bad_after < fs.bad_after && topology(again) == topology(first))
+                want = again, want_bad = as.bad_after, want_tol = r.interface_tolerance;
+        }
+        TetModel m = lattice;
+        const ImproveStats st = repair_with_tolerance_ladder(m, o, 0.3);
+        EXPECT_EQ(m.tets, want.tets);
+        EXPECT_EQ(m.positions, want.positions);
+        EXPECT_EQ(st.bad_before, fs.bad_before);
+        EXPECT_EQ(st.bad_after, want_bad);
+        EXPECT_EQ(count_bad(m, 16, 150), want_bad);
+        EXPECT_EQ(st.second_pass_tolerance, want_tol);
+        EXPECT_EQ(st.final_interface_tolerance, fs.final_interface_tolerance);
+        if (want_tol > 0) {
+            ++second_passes;
+            EXPECT_GT(st.repair_tries, fs.repair_tries);
+            EXPECT_LT(st.bad_after, fs.bad_after);
+        }
+        expect_sound(m);
+        EXPECT_EQ(topology(m), topology(lattice));
+        const auto v0 = material_volumes(lattice), v1 = material_volumes(m);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, 2 * o.volume_tolerance) << "material " << k;
+    }
+    EXPECT_GE(second_passes, 1);  // the case this tests arose
 }
 
 // Interface edges of a model (both ends on the same single interface),
