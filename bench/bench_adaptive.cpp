@@ -31,10 +31,15 @@
 // BENCH_RR=1: each row's tets by volume (powers of 2 of h^3) with their
 // mean radius ratio (Kuhn tets of one cell have h^3 / 6 and 0.717, BCC tets
 // h^3 / 12 and 0.949; cut tets are smaller).
+// BENCH_NO_COMPASS=1, BENCH_NO_SECOND_PASS=1: repair without its compass
+// search or its second pass (ImproveOptions), as before session 11.
+// BENCH_SAVE=DIR: write each repaired row's model to DIR/LABEL_CELLS.vtu
+// (to look at what repair left).
 // BENCH_WORST=1: each time a row's largest error grows, print the point,
 // its interface, its triangle's edges (in h) and the sampled field there
 // (trilinear): is the error the samples' or the mesh's?
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -50,6 +55,7 @@
 #include "runtime/implicit_fields.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
+#include "runtime/model_io.h"
 #include "runtime/model_check.h"
 #include "runtime/odt_smoothing.h"
 #include "runtime/sampled_scene.h"
@@ -129,10 +135,18 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
         io.repair_below_dihedral_deg = 12;
         io.repair_above_dihedral_deg = 162;
         io.length_scale = ss.grid.h;
+        if (std::getenv("BENCH_NO_COMPASS")) io.repair_compass_search = false;
+        if (std::getenv("BENCH_NO_SECOND_PASS")) io.repair_second_pass_tolerance = 0;
         const ImproveStats st = repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));
-        std::fprintf(stderr, "  %s repaired at %.2f h: %zu -> %zu bad\n", label.c_str(), st.final_interface_tolerance,
-                     st.bad_before, st.bad_after);
+        std::fprintf(stderr, "  %s repaired at %.2f h (second pass %.2f h): %zu -> %zu bad\n", label.c_str(),
+                     st.final_interface_tolerance, st.second_pass_tolerance, st.bad_before, st.bad_after);
         smooth_interior_vertices(m);  // as `strata run` ends its repair
+        if (const char* dir = std::getenv("BENCH_SAVE")) {
+            std::string name = label;
+            for (char& c : name)
+                if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.') c = '_';
+            write_vtu(m, std::string(dir) + "/" + name + "_" + std::to_string(cells) + ".vtu");
+        }
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.tets = m.tets.size();
