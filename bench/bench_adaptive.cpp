@@ -138,8 +138,9 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
         if (std::getenv("BENCH_NO_COMPASS")) io.repair_compass_search = false;
         if (std::getenv("BENCH_NO_SECOND_PASS")) io.repair_second_pass_tolerance = 0;
         const ImproveStats st = repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));
-        std::fprintf(stderr, "  %s repaired at %.2f h (second pass %.2f h): %zu -> %zu bad\n", label.c_str(),
-                     st.final_interface_tolerance, st.second_pass_tolerance, st.bad_before, st.bad_after);
+        std::fprintf(stderr, "  %s repaired at %.2f h (second pass %.2f h): %zu -> %zu bad, min %.2f deg, %.2f s\n",
+                     label.c_str(), st.final_interface_tolerance, st.second_pass_tolerance, st.bad_before, st.bad_after,
+                     st.min_dihedral_after, st.seconds);
         smooth_interior_vertices(m);  // as `strata run` ends its repair
         if (const char* dir = std::getenv("BENCH_SAVE")) {
             std::string name = label;

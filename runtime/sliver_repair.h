@@ -11,8 +11,9 @@
 //          larger rings, 2->2 and 4->4 across interfaces, 2->2 on the
 //          boundary); half-edge collapses of its short edges (< collapse
 //          length * h, best first); smoothing of its vertices (Laplacian,
-//          then optimisation-based; sliding on an interface, with a
-//          volume-preserving normal correction)
+//          then optimisation-based, then a compass search on the star's
+//          minimum; sliding on an interface, with a volume-preserving
+//          normal correction)
 //     success: queue the bad tets the action made, reshaped or touched
 //     failure: remember when t was tried (and give up on t after
 //              repair_max_tries_per_tet failures)

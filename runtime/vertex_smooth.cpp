@@ -13,7 +13,8 @@
 // quality of the tets around, a few steps of optimisation-based smoothing
 // follow (Freitag & Ollivier-Gooch 1997): move along the gradient of the
 // worst tet's quality (tangential on an interface), with a backtracking
-// line search on the minimum over the star.
+// line search on the minimum over the star; repairing, where the star still
+// holds a bad tet, a compass search on that minimum (session 11).
 #include <algorithm>
 #include <cmath>
 
