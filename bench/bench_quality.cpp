@@ -35,8 +35,9 @@
 // Environment: BENCH_QUALITY_NO_IMPROVE / _NO_SIMPLIFY / _NO_TETGEN / _NO_CGAL
 // skip rows; BENCH_CGAL_MATCH=lattice matches CGAL to the lattice row (the
 // default pipeline); BENCH_QUALITY_WORST=n prints the n worst tets of each row;
-// BENCH_REPEAT=n reruns ours and CGAL's reference sizes n times each,
-// interleaved, for best and median rates (repeat_rates); experiments:
+// BENCH_REPEAT=n reruns ours (the whole default pipeline; BENCH_PIPELINE=
+// mesher: sampling and meshing only) and CGAL's reference sizes n times
+// each, interleaved, for best and median rates (repeat_rates); experiments:
 // BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
 // bound and facet angle, BENCH_CGAL_EXACT=1 gives CGAL the exact mesh
 // distance instead of the samples (armadillo; far slower).
@@ -63,6 +64,7 @@
 #include "runtime/mesh_io.h"
 #include "runtime/mesh_sdf.h"
 #include "runtime/model_check.h"
+#include "runtime/odt_smoothing.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 #include "runtime/tetgen_mesher.h"
@@ -290,8 +292,27 @@ long run_cgal_rows(const std::string& name, std::size_t target, double volume, c
     return static_cast<long>(best);
 }
 
+// The rest of `strata run`'s default pipeline after the lattice: repair
+// (12..162 degrees, 0.05 h; its setup only where nothing is bad) and the
+// smoothing of the vertices on no interface. BENCH_PIPELINE=mesher leaves
+// them out of the repeated runs below (sampling and meshing only, as before
+// session 11).
+void finish_as_strata_run(TetModel& m, double h) {
+    if (const char* p = std::getenv("BENCH_PIPELINE"); p && std::string(p) == "mesher") return;
+    ImproveOptions io;
+    io.progress = false;
+    io.repair_below_dihedral_deg = 12;
+    io.repair_above_dihedral_deg = 162;
+    io.length_scale = h;
+    repair_with_tolerance_ladder(m, io, io.interface_tolerance);
+    OdtSmoothingOptions so;
+    so.measure_radius_ratio = false;  // as `strata run` smooths (it measures only for -v)
+    smooth_interior_vertices(m, so);
+}
+
 // BENCH_REPEAT=n: after the search, the default pipeline (`rerun`: its
-// seconds and tet count) and CGAL at each reference size are run n more
+// seconds and tet count: sampling, meshing, repair and smoothing, as
+// `strata run` does) and CGAL at each reference size are run n more
 // times each, interleaved (ours, CGAL s/20, CGAL s/4, ours, ...) so that they
 // share the machine's moods; best and median rates of each, and the ratios
 // best to best and median to median. (The table's single runs compare one
@@ -501,7 +522,9 @@ int main(int argc, char** argv) {
         }, ss.grid, scene.materials, 0.0), [&](std::size_t& tets) {
             auto t1 = std::chrono::steady_clock::now();
             SampledScene again = sample_scene(scene, so);
-            tets = mesh_lattice(again, scene.materials, lo).tets.size();
+            TetModel m = mesh_lattice(again, scene.materials, lo);
+            finish_as_strata_run(m, again.grid.h);
+            tets = m.tets.size();
             return seconds_since(t1);
         });
     }
@@ -552,7 +575,9 @@ int main(int argc, char** argv) {
            [&](std::size_t& tets) {
                auto t1 = std::chrono::steady_clock::now();
                SampledScene again = sample_scene(scene, so);
-               tets = mesh_lattice(again, scene.materials, lo).tets.size();
+               TetModel m = mesh_lattice(again, scene.materials, lo);
+               finish_as_strata_run(m, again.grid.h);
+               tets = m.tets.size();
                return seconds_since(t1);
            });
     } else {

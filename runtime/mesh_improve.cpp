@@ -4,6 +4,9 @@
 // tolerance ladder for coarsened adaptive models.
 #include "runtime/mesh_improve.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +15,7 @@
 #include <set>
 #include <utility>
 
+#include "runtime/dihedral_score.h"
 #include "runtime/mesh_work.h"
 #include "runtime/progress.h"
 #include "runtime/sliver_repair.h"
@@ -170,6 +174,37 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
         }
     }
     return best;
+}
+
+DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options) {
+    DihedralScore score;
+    score.below_deg = options.repair_below_dihedral_deg;
+    score.above_deg = options.repair_above_dihedral_deg;
+    const double below = options.repair_below_dihedral_deg;
+    // parallel, and order-free (a count, a min and a max): deterministic
+    return tbb::parallel_reduce(
+        tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), DihedralScan{},
+        [&](const tbb::blocked_range<int32_t>& r, DihedralScan a) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                const Tet& k = model.tets[t];
+                double lo, hi;
+                tet_dihedral_extremes(model.positions[k[0]], model.positions[k[1]], model.positions[k[2]],
+                                      model.positions[k[3]], lo, hi);
+                // (a tet that is not positive counts: repair refuses the model)
+                const Vec3 &p0 = model.positions[k[0]], &p1 = model.positions[k[1]], &p2 = model.positions[k[2]],
+                           &p3 = model.positions[k[3]];
+                a.bad += !(signed_volume(p0, p1, p2, p3) > 0) || score.from_extremes(lo, hi) < below;
+                a.min_deg = std::min(a.min_deg, lo);
+                a.max_deg = std::max(a.max_deg, hi);
+            }
+            return a;
+        },
+        [](DihedralScan a, const DihedralScan& b) {
+            a.bad += b.bad;
+            a.min_deg = std::min(a.min_deg, b.min_deg);
+            a.max_deg = std::max(a.max_deg, b.max_deg);
+            return a;
+        });
 }
 
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {

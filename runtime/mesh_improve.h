@@ -37,6 +37,7 @@
 //   o.repair_below_dihedral_deg = 12;   // and repair_above_dihedral_deg = 162
 //   ImproveStats st = improve_mesh(model, o);   // st.bad_before, st.bad_after, ...
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -220,6 +221,17 @@ double coarsened_repair_tolerance(double min_accuracy, double h);
 // first's); final_interface_tolerance is the kept rung's tolerance and
 // second_pass_tolerance the second pass's, if kept.
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance);
+
+// The tets repair works on (a dihedral angle outside [repair_below_dihedral_deg,
+// repair_above_dihedral_deg], as repair's own score counts them, and any
+// tet that is not positively oriented) and the model's extreme dihedral
+// angles, in one parallel pass: bad == 0 means repair would leave the model
+// as it is. (repair_mesh starts with it.)
+struct DihedralScan {
+    std::size_t bad = 0;
+    double min_deg = INFINITY, max_deg = -INFINITY;
+};
+DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options);
 
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
 // place; its neighbours and boundary are rebuilt. A repair that changes

@@ -185,7 +185,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
     const auto t0 = std::chrono::steady_clock::now();
     OdtSmoothingStats st;
     if (m.neighbors.size() != m.tets.size()) m.rebuild_adjacency();
-    st.mean_radius_ratio_before = mean_radius_ratio(m);
+    if (options.measure_radius_ratio) st.mean_radius_ratio_before = mean_radius_ratio(m);
     const int32_t nv = m.num_vertices();
     // Vertices on a face between two materials or on the boundary stay.
     std::vector<char> movable(static_cast<std::size_t>(nv), 0);
@@ -246,7 +246,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
                 },
                 std::plus<std::size_t>());
         }
-    st.mean_radius_ratio_after = mean_radius_ratio(m);
+    if (options.measure_radius_ratio) st.mean_radius_ratio_after = mean_radius_ratio(m);
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return st;
 }

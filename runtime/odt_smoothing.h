@@ -34,6 +34,10 @@ struct OdtSmoothingOptions {
     // a second adds 10-40 % of the first one's for about as much time again).
     int sweeps = 1;
     double below_deg = 12, above_deg = 162;
+    // Measure the mean radius ratio before and after (the stats' two
+    // fields; 0 otherwise): two passes over every tet, 15 % of the
+    // smoothing's time on the 193 k tets of the spheres at 30 cells.
+    bool measure_radius_ratio = true;
 };
 
 struct OdtSmoothingStats {

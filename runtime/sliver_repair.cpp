@@ -93,6 +93,15 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
     st.tets_before = st.tets_after = model.tets.size();
     st.vertices_before = st.vertices_after = model.positions.size();
     if (model.tets.empty()) return st;
+    // Nothing to repair: a parallel scan instead of the setup (scores,
+    // interface reference, volumes), which cost 30 ms on 193 k tets for
+    // nothing (the nested spheres at 30 cells have no bad tet as cut).
+    if (const DihedralScan scan = scan_dihedrals(model, options); scan.bad == 0) {
+        st.min_dihedral_before = st.min_dihedral_after = scan.min_deg;
+        st.max_dihedral_before = st.max_dihedral_after = scan.max_deg;
+        st.seconds = seconds_since(start);
+        return st;
+    }
     MeshWork w(model, options, /*take=*/true);  // the model's arrays move in (and back out below)
     const int32_t n0 = static_cast<int32_t>(w.tets.size());
     const double below = options.repair_below_dihedral_deg;

@@ -284,6 +284,7 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
 void Realizer::smooth_free_vertices(TetModel& model, const std::string& name) {
     OdtSmoothingOptions o;
     o.below_deg = kGoodMinDihedralDeg, o.above_deg = kGoodMaxDihedralDeg;
+    o.measure_radius_ratio = options_.verbosity > 1;  // only -v reports it
     const OdtSmoothingStats st = smooth_interior_vertices(model, o);
     if (options_.verbosity > 1) {
         char note[200];
@@ -333,14 +334,23 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
         o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
         o.length_scale = h;
-        TetModel repaired = model;
-        ImproveStats stats = guarded(node.range, [&] {
-            return repair_with_tolerance_ladder(repaired, o, coarsened_repair_tolerance(min_accuracy, h));
-        });
-        if (!check_model(repaired).conforming()) {
+        // Nothing bad (the warped lattice often leaves nothing): no copy,
+        // no repair, no check; the model is what repair would leave.
+        const DihedralScan scan = scan_dihedrals(model, o);
+        ImproveStats stats;
+        bool conforming = true;
+        TetModel repaired;
+        if (scan.bad > 0) {
+            repaired = model;
+            stats = guarded(node.range, [&] {
+                return repair_with_tolerance_ladder(repaired, o, coarsened_repair_tolerance(min_accuracy, h));
+            });
+            conforming = check_model(repaired).conforming();
+        }
+        if (!conforming) {
             strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
-            model = std::move(repaired);
+            if (scan.bad > 0) model = std::move(repaired);
             if (options_.verbosity > 1)
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
                             " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +

@@ -404,6 +404,37 @@ TEST(SliverRepair, UnwarpedTwoSpherePrecedenceKeepsItsJunction) {
     for (int k = 0; k < 2; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, o.volume_tolerance) << "material " << k;
 }
 
+// The scan repair starts with (and `strata run` uses to skip repair): its
+// count agrees with an independent one from tet_dihedral_angles, its
+// extremes with measure_quality's, and a tet that is not positive counts.
+TEST(SliverRepair, TheDihedralScanCountsWhatRepairWouldWorkOn) {
+    const TetModel lattice = mesh_lattice(nested_layers(16), table({"crust", "mantle", "core"}), unwarped());
+    const ImproveOptions o = repair_options();
+    const DihedralScan scan = scan_dihedrals(lattice, o);
+    EXPECT_EQ(scan.bad, count_bad(lattice));
+    ASSERT_GT(scan.bad, 0u);
+    const QualityStats q = measure_quality(lattice);
+    EXPECT_NEAR(scan.min_deg, q.min_dihedral_deg, 1e-6);
+    EXPECT_NEAR(scan.max_deg, q.max_dihedral_deg, 1e-6);
+    // the warped lattice at 30 cells scans clean (an independent count says
+    // so too), and repair then returns it as it was
+    TetModel good = mesh_lattice(nested_layers(30), table({"crust", "mantle", "core"}), quiet_lattice());
+    ASSERT_EQ(count_bad(good), 0u);
+    EXPECT_EQ(scan_dihedrals(good, o).bad, 0u);
+    const TetModel before = good;
+    const ImproveStats st = improve_mesh(good, o);
+    EXPECT_EQ(st.bad_before, 0u);
+    EXPECT_EQ(st.bad_after, 0u);
+    EXPECT_EQ(good.tets, before.tets);
+    EXPECT_EQ(good.positions, before.positions);
+    // an inverted tet is counted, even a well-shaped one
+    TetModel inv;
+    inv.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    inv.tets = {{0, 2, 1, 3}};
+    inv.tet_material = {0};
+    EXPECT_EQ(scan_dihedrals(inv, o).bad, 1u);
+}
+
 TEST(SliverRepair, RefusesInvertedTetsWithoutTouchingTheModel) {
     TetModel m;
     m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
