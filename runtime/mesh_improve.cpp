@@ -105,10 +105,6 @@ std::map<std::pair<int, int>, long> topology_signature(const TetModel& m) {
     return r;
 }
 
-}  // namespace
-
-namespace {
-
 // The second pass's counts added to the first's; what is left, the second's.
 void add_second_pass(ImproveStats& first, const ImproveStats& second, double tolerance) {
     first.flips_23 += second.flips_23, first.flips_32 += second.flips_32;
@@ -161,8 +157,7 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
     // The second pass, unless the input was crowded with bad tets (features
     // thinner than the lattice, which a second pass does not mend either:
     // it would only double the repair's time there).
-    const bool crowded = static_cast<double>(best.bad_before) > options.repair_crowded_fraction * best.tets_before;
-    if (options.repair_second_pass_tolerance > 0 && !crowded) {
+    if (options.repair_second_pass_tolerance > 0 && !improve::crowded(best.bad_before, best.tets_before, options)) {
         TetModel trial = model;
         ImproveOptions o = options;
         o.interface_tolerance = std::min(best.final_interface_tolerance, options.repair_second_pass_tolerance);

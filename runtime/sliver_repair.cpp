@@ -139,7 +139,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
     }
     std::vector<uint8_t> fails(n0, 0);
     int max_fails = options.repair_max_tries_per_tet > 0 ? std::min(options.repair_max_tries_per_tet, 255) : 256;
-    if (options.repair_crowded_tries > 0 && static_cast<double>(st.bad_before) > options.repair_crowded_fraction * n0) {
+    if (options.repair_crowded_tries > 0 && crowded(st.bad_before, st.tets_before, options)) {
         max_fails = std::min(max_fails, std::min(options.repair_crowded_tries, 255));
         // and no compass search: chasing the minimum of stars that cannot
         // be mended distorts the tets around them (the raw 16-cell sphere
