@@ -127,7 +127,10 @@ void add_second_pass(ImproveStats& first, const ImproveStats& second, double tol
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
     const bool ladder = max_tolerance > options.interface_tolerance;
     const TetModel original = ladder ? model : TetModel{};
-    ImproveStats best = improve_mesh(model, options);
+    // the compass search is for the rungs and the second pass (see ImproveOptions)
+    ImproveOptions first = options;
+    first.repair_compass_search = false;
+    ImproveStats best = improve_mesh(model, first);
     best.final_interface_tolerance = options.interface_tolerance;
     if (best.bad_after == 0) return best;
     // A rung is kept only with the first repair's topology: a guard (with
@@ -154,10 +157,11 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
             if (best.bad_after == 0) return best;
         }
     }
-    // The second pass, unless the input was crowded with bad tets (features
-    // thinner than the lattice, which a second pass does not mend either:
-    // it would only double the repair's time there).
-    if (options.repair_second_pass_tolerance > 0 && !improve::crowded(best.bad_before, best.tets_before, options)) {
+    // The second pass, for the last few bad tets only: where many are left
+    // (features thinner than the lattice, grazing cuts) it mends few of
+    // them and costs a whole repair again, its compass search more.
+    if (options.repair_second_pass_tolerance > 0 &&
+        static_cast<double>(best.bad_after) <= options.repair_second_pass_max_fraction * static_cast<double>(best.tets_after)) {
         TetModel trial = model;
         ImproveOptions o = options;
         o.interface_tolerance = std::min(best.final_interface_tolerance, options.repair_second_pass_tolerance);

@@ -132,18 +132,25 @@ struct ImproveOptions {
     // cells with accuracy 0.3 h (octree lattice, session 11): without it,
     // a cluster of 5-6 needles along a knife edge of the skin's inner level
     // survives every rung of the tolerance ladder. Not where the input is
-    // crowded with bad tets (repair_crowded_fraction).
+    // crowded with bad tets (repair_crowded_fraction), and in
+    // repair_with_tolerance_ladder not in its first repair, only in the
+    // rungs (coarsened models) and the second pass (a few bad tets left): a
+    // failing search costs about 130 evaluations of the star, and where
+    // thousands of bad tets cannot be mended that is minutes (two spheres
+    // of radius 1 in precedence, 0.05 apart, 48 cells, 1 % bad: 12 s of
+    // repair became 187 s, and 5.9 k tets stayed bad instead of 5.2 k).
     bool repair_compass_search = true;
-    // repair_with_tolerance_ladder: where the kept repair still leaves bad
-    // tets (and the input was not crowded, see above), the kept model is
-    // repaired once more, its interfaces now the reference, at
-    // min(kept tolerance, this) * h; kept if it leaves fewer bad tets with
-    // the same topology. 0 = no second pass. A fresh pass starts from
-    // shapes the first one reached, with fresh try counts: on the armadillo
-    // at 200 and 288 cells (octree, accuracy 0.2-0.5 h) the last 4-5 bad
-    // tets go, where raising the first pass's tolerance or its try and
-    // action limits does not (session 11).
+    // repair_with_tolerance_ladder: where the kept repair still leaves a few
+    // bad tets (at most repair_second_pass_max_fraction of the tets), the
+    // kept model is repaired once more, its interfaces now the reference,
+    // at min(kept tolerance, this) * h, with the compass search; kept if it
+    // leaves fewer bad tets with the same topology. 0 = no second pass. A
+    // fresh pass starts from shapes the first one reached, with fresh try
+    // counts: on the armadillo at 200 and 288 cells (octree, accuracy
+    // 0.2-0.5 h) the last 4-5 bad tets go, where raising the first pass's
+    // tolerance or its try and action limits does not (session 11).
     double repair_second_pass_tolerance = 0.1;
+    double repair_second_pass_max_fraction = 0.0005;
     // Volume-preserving placement of interface vertices. Smoothing: after
     // the move along the interface, remove the displacement's component
     // along the gradient of the material volume on one side, so the

@@ -151,8 +151,8 @@ TEST(QualityScripts, AdaptiveArmadilloWithAccuracyMeetsTheAngleGoals) {
     // the bench's skin of 0.03, on the bisection lattice. Where the skin's
     // inner level folds inside a limb, coarse tets left wedges that repair
     // within 0.05 h could not reach (6 at 9.95 degrees) until session 8
-    // let repair move coarsened interfaces further; since session 11 the
-    // compass search of smoothing mends them within 0.05 h.
+    // let repair move coarsened interfaces further (the tolerance ladder,
+    // whose use the 288-cell test below asserts).
     if (shared_data().empty()) GTEST_SKIP() << "needs ../shared/data/meshes/armadillo.obj, which is absent";
     auto dir = temp_dir("quality-armadillo-adaptive");
     write_file(dir / "arm.vol", layered_armadillo("0.03", "resolution = 144\n  mesher = adaptive accuracy = 0.0014"));

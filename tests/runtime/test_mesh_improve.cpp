@@ -676,8 +676,8 @@ TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
     }
 }
 
-// The ladder's second pass: where the kept rung leaves bad tets, the kept
-// model is repaired once more at min(its tolerance, 0.1 h) and that is kept
+// The ladder's second pass: where the kept rung leaves a few bad tets, the
+// kept model is repaired once more at min(its tolerance, 0.1 h) and that is kept
 // if it leaves fewer bad tets with the same topology; the result is the
 // model that two plain repairs in a row give, its stats the sum of both.
 TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
@@ -694,7 +694,7 @@ TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
         TetModel want = first;
         std::size_t want_bad = fs.bad_after;
         double want_tol = 0;
-        if (fs.bad_after > 0) {
+        if (fs.bad_after > 0 && fs.bad_after <= o.repair_second_pass_max_fraction * fs.tets_after) {
             TetModel again = first;
             ImproveOptions r = o;
             r.interface_tolerance = std::min(fs.final_interface_tolerance, 0.1);
