@@ -35,7 +35,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options);
 
 // More than repair_crowded_fraction of the tets bad: features thinner than
 // the lattice, which local actions mostly cannot mend (fewer tries each, no
-// compass search, no second pass).
+// compass search).
 inline bool crowded(std::size_t bad, std::size_t tets, const ImproveOptions& options) {
     return static_cast<double>(bad) > options.repair_crowded_fraction * static_cast<double>(tets);
 }
