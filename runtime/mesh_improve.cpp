@@ -192,7 +192,9 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
                 // (a tet that is not positive counts: repair refuses the model)
                 const Vec3 &p0 = model.positions[k[0]], &p1 = model.positions[k[1]], &p2 = model.positions[k[2]],
                            &p3 = model.positions[k[3]];
-                a.bad += !(signed_volume(p0, p1, p2, p3) > 0) || score.from_extremes(lo, hi) < below;
+                const double q = score.from_extremes(lo, hi);
+                a.bad += !(signed_volume(p0, p1, p2, p3) > 0) || q < below;
+                a.min_score = std::min(a.min_score, q);
                 a.min_deg = std::min(a.min_deg, lo);
                 a.max_deg = std::max(a.max_deg, hi);
             }
@@ -200,6 +202,7 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
         },
         [](DihedralScan a, const DihedralScan& b) {
             a.bad += b.bad;
+            a.min_score = std::min(a.min_score, b.min_score);
             a.min_deg = std::min(a.min_deg, b.min_deg);
             a.max_deg = std::max(a.max_deg, b.max_deg);
             return a;

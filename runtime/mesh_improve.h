@@ -233,9 +233,10 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
 // repair_above_dihedral_deg], as repair's own score counts them, and any
 // tet that is not positively oriented) and the model's extreme dihedral
 // angles, in one parallel pass: bad == 0 means repair would leave the model
-// as it is. (repair_mesh starts with it.)
+// as it is. (repair_mesh starts with it, and measures what it left by it.)
 struct DihedralScan {
     std::size_t bad = 0;
+    double min_score = INFINITY;  // the smallest dihedral score (runtime/dihedral_score.h)
     double min_deg = INFINITY, max_deg = -INFINITY;
 };
 DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options);

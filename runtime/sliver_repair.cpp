@@ -1,16 +1,12 @@
 // Sliver repair (see sliver_repair.h).
 #include "runtime/sliver_repair.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <queue>
 
-#include "runtime/dihedral_score.h"
 #include "runtime/mesh_work.h"
 #include "runtime/progress.h"
 
@@ -195,39 +191,12 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
     w.write_in_place(model);
     st.write_seconds = seconds_since(t0);
-    // what is left, measured on the written model (parallel, order-free reductions)
-    struct Acc {
-        std::size_t bad = 0;
-        double qmin = INFINITY, lo = INFINITY, hi = -INFINITY;
-    };
-    const DihedralScore score = w.dihedral;
-    const Acc acc = tbb::parallel_reduce(
-        tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), Acc{},
-        [&](const tbb::blocked_range<int32_t>& r, Acc a) {
-            for (int32_t t = r.begin(); t != r.end(); ++t) {
-                const Tet& k = model.tets[t];
-                double lo, hi;
-                tet_dihedral_extremes(model.positions[k[0]], model.positions[k[1]], model.positions[k[2]],
-                                      model.positions[k[3]], lo, hi);
-                const double q = score.from_extremes(lo, hi);
-                a.bad += q < below;
-                a.qmin = std::min(a.qmin, q);
-                a.lo = std::min(a.lo, lo);
-                a.hi = std::max(a.hi, hi);
-            }
-            return a;
-        },
-        [](Acc a, const Acc& b) {
-            a.bad += b.bad;
-            a.qmin = std::min(a.qmin, b.qmin);
-            a.lo = std::min(a.lo, b.lo);
-            a.hi = std::max(a.hi, b.hi);
-            return a;
-        });
-    st.bad_after = acc.bad;
-    st.min_quality_after = acc.qmin;
-    st.min_dihedral_after = acc.lo;
-    st.max_dihedral_after = acc.hi;
+    // what is left, measured on the written model
+    const DihedralScan left = scan_dihedrals(model, options);
+    st.bad_after = left.bad;
+    st.min_quality_after = left.min_score;
+    st.min_dihedral_after = left.min_deg;
+    st.max_dihedral_after = left.max_deg;
     st.tets_after = model.tets.size();
     st.vertices_after = model.positions.size();
     st.seconds = seconds_since(start);
