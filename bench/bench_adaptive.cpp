@@ -130,11 +130,7 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     LatticeStats ls;
     TetModel m = mesh_lattice(ss, mt, lo, &ls);
     if (repair) {
-        ImproveOptions io;  // as `strata run` repairs
-        io.progress = false;
-        io.repair_below_dihedral_deg = 12;
-        io.repair_above_dihedral_deg = 162;
-        io.length_scale = ss.grid.h;
+        ImproveOptions io = default_repair_options(ss.grid.h);  // as `strata run` repairs
         if (std::getenv("BENCH_NO_COMPASS")) io.repair_compass_search = false;
         if (std::getenv("BENCH_NO_SECOND_PASS")) io.repair_second_pass_tolerance = 0;
         const ImproveStats st = repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));

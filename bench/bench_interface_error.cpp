@@ -171,10 +171,7 @@ int main(int argc, char** argv) {
         LatticeOptions lo;
         lo.progress = false;
         TetModel m = mesh_lattice(ss, scene.materials, lo);
-        ImproveOptions io;
-        io.repair_below_dihedral_deg = 12;
-        io.repair_above_dihedral_deg = 162;
-        io.length_scale = h;
+        const ImproveOptions io = default_repair_options(h);
         improve_mesh(m, io);
         std::vector<double> outer, inner;
         errors(m.interface_surfaces(), outer, inner);

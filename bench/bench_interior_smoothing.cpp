@@ -83,11 +83,7 @@ int main(int argc, char** argv) {
         if (acc > 0) lo.adaptive_accuracy = acc * ss.grid.h;
         LatticeStats ls;
         TetModel m = mesh_lattice(ss, scene.materials, lo, &ls);
-        ImproveOptions io;  // as `strata run` repairs
-        io.progress = false;
-        io.repair_below_dihedral_deg = 12;
-        io.repair_above_dihedral_deg = 162;
-        io.length_scale = ss.grid.h;
+        const ImproveOptions io = default_repair_options(ss.grid.h);  // as `strata run` repairs
         repair_with_tolerance_ladder(m, io, coarsened_repair_tolerance(ls.min_accuracy, ss.grid.h));
         const double before_s = bench::seconds_since(t0);
         const Shape a = shape(m);

@@ -299,11 +299,7 @@ long run_cgal_rows(const std::string& name, std::size_t target, double volume, c
 // session 11).
 void finish_as_strata_run(TetModel& m, double h) {
     if (const char* p = std::getenv("BENCH_PIPELINE"); p && std::string(p) == "mesher") return;
-    ImproveOptions io;
-    io.progress = false;
-    io.repair_below_dihedral_deg = 12;
-    io.repair_above_dihedral_deg = 162;
-    io.length_scale = h;
+    const ImproveOptions io = default_repair_options(h);
     repair_with_tolerance_ladder(m, io, io.interface_tolerance);
     OdtSmoothingOptions so;
     so.measure_radius_ratio = false;  // as `strata run` smooths (it measures only for -v)

@@ -19,6 +19,7 @@
 #include "runtime/mesh_work.h"
 #include "runtime/progress.h"
 #include "runtime/sliver_repair.h"
+#include "runtime/tet_quality.h"
 
 namespace strata {
 
@@ -80,6 +81,15 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
 }
 
 }  // namespace
+
+ImproveOptions default_repair_options(double h) {
+    ImproveOptions o;
+    o.progress = false;
+    o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
+    o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
+    o.length_scale = h;
+    return o;
+}
 
 double coarsened_repair_tolerance(double min_accuracy, double h) {
     const double fallback = ImproveOptions{}.interface_tolerance;

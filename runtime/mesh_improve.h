@@ -196,6 +196,12 @@ struct ImproveStats {
     double setup_seconds = 0, write_seconds = 0;
 };
 
+// The repair `strata run` makes by default: repair mode toward the angle
+// goals (kGoodMinDihedralDeg .. kGoodMaxDihedralDeg, runtime/tet_quality.h)
+// on a lattice of spacing h, without a progress bar; every other option at
+// its default. (The benches that time or measure that pipeline use it too.)
+ImproveOptions default_repair_options(double h);
+
 // How far (in units of h) repair may move the interfaces of a model whose
 // every interface was coarsened by the adaptive lattice
 // (LatticeStats::min_accuracy > 0, in field units; 0 gives the default

@@ -329,11 +329,8 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         // junctions and procedural boundaries), by default: only the bad tets
         // are worked on. The result is checked; a repair that broke
         // conformity is dropped with a warning instead of being written.
-        ImproveOptions o;
+        ImproveOptions o = default_repair_options(h);
         o.progress = options_.verbosity > 0;
-        o.repair_below_dihedral_deg = kGoodMinDihedralDeg;
-        o.repair_above_dihedral_deg = kGoodMaxDihedralDeg;
-        o.length_scale = h;
         // Nothing bad (the warped lattice often leaves nothing): no copy,
         // no repair, no check; the model is what repair would leave.
         const DihedralScan scan = scan_dihedrals(model, o);
