@@ -12,9 +12,8 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-// Extreme cosines of the six dihedral angles: the dihedral angle at the edge
-// shared by faces i and j is pi minus the angle between their outward
-// normals, so cos = -n_i . n_j. False if a face is degenerate.
+}  // namespace
+
 bool dihedral_cosines(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& cmin, double& cmax) {
     // face normals opposite each vertex (any consistent orientation: the
     // pairwise products do not depend on the sign convention as long as it
@@ -25,17 +24,17 @@ bool dihedral_cosines(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d
         if (!(l > 0)) return false;
         x = x * (1.0 / l);
     }
-    cmin = INFINITY, cmax = -INFINITY;
+    // locals, not the out-parameters: those may alias, and would be stored and reloaded at each step
+    double lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < 4; ++i)
         for (int j = i + 1; j < 4; ++j) {
             const double cs = -dot(n[i], n[j]);
-            cmin = std::min(cmin, cs);
-            cmax = std::max(cmax, cs);
+            lo = std::min(lo, cs);
+            hi = std::max(hi, cs);
         }
+    cmin = lo, cmax = hi;
     return true;
 }
-
-}  // namespace
 
 void tet_dihedral_extremes(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& min_deg,
                            double& max_deg) {

@@ -23,6 +23,11 @@ struct DihedralScore {
     double from_extremes(double min_deg, double max_deg) const;
 };
 
+// The extreme cosines -n_i . n_j of a tet's six dihedral angles, from its
+// unit face normals: cmax is the smallest angle's, cmin the largest's (not
+// clamped to [-1, 1]); false if a face is degenerate.
+bool dihedral_cosines(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& cmin, double& cmax);
+
 // Smallest and largest dihedral angle of a tet (degrees) from the cosines
 // -n_i . n_j of its unit face normals; {0, 180} for a tet with a degenerate face.
 void tet_dihedral_extremes(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& min_deg,

@@ -190,33 +190,53 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
     score.below_deg = options.repair_below_dihedral_deg;
     score.above_deg = options.repair_above_dihedral_deg;
     const double below = options.repair_below_dihedral_deg;
+    // Cosines, not angles: a tet is tested against the bounds' cosines and
+    // takes the two acos of its score only within `slack` of one (then
+    // exactly as score.from_extremes decides it: the same count), and the
+    // model's extremes are the acos of the extreme cosines (acos decreases).
+    // Two acos a tet were a third of the scan's time.
+    const double cos_below = std::cos(score.below_deg * M_PI / 180), cos_above = std::cos(score.above_deg * M_PI / 180);
+    const double slack = 1e-9;  // in cosine; rounding is 1e-16
+    auto degrees = [](double c) { return std::acos(c) * (180 / M_PI); };
+    struct Acc {
+        std::size_t bad = 0;
+        double cmin = INFINITY, cmax = -INFINITY;  // of the largest and of the smallest angle
+    };
     // parallel, and order-free (a count, a min and a max): deterministic
-    return tbb::parallel_reduce(
-        tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), DihedralScan{},
-        [&](const tbb::blocked_range<int32_t>& r, DihedralScan a) {
+    const Acc acc = tbb::parallel_reduce(
+        tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), Acc{},
+        [&](const tbb::blocked_range<int32_t>& r, Acc a) {
             for (int32_t t = r.begin(); t != r.end(); ++t) {
                 const Tet& k = model.tets[t];
-                double lo, hi;
-                tet_dihedral_extremes(model.positions[k[0]], model.positions[k[1]], model.positions[k[2]],
-                                      model.positions[k[3]], lo, hi);
-                // (a tet that is not positive counts: repair refuses the model)
                 const Vec3 &p0 = model.positions[k[0]], &p1 = model.positions[k[1]], &p2 = model.positions[k[2]],
                            &p3 = model.positions[k[3]];
-                const double q = score.from_extremes(lo, hi);
-                a.bad += !(signed_volume(p0, p1, p2, p3) > 0) || q < below;
-                a.min_score = std::min(a.min_score, q);
-                a.min_deg = std::min(a.min_deg, lo);
-                a.max_deg = std::max(a.max_deg, hi);
+                double cmin = -1, cmax = 1;  // a degenerate face: 180 and 0 degrees
+                if (dihedral_cosines(p0, p1, p2, p3, cmin, cmax))
+                    cmin = std::clamp(cmin, -1.0, 1.0), cmax = std::clamp(cmax, -1.0, 1.0);
+                bool bad = !(signed_volume(p0, p1, p2, p3) > 0);  // counts: repair refuses such a model
+                if (!bad) {
+                    if (cmax > cos_below + slack || cmin < cos_above - slack) bad = true;
+                    else if (cmax >= cos_below - slack || cmin <= cos_above + slack)
+                        bad = score.from_extremes(degrees(cmax), degrees(cmin)) < below;
+                }
+                a.bad += bad;
+                a.cmin = std::min(a.cmin, cmin);
+                a.cmax = std::max(a.cmax, cmax);
             }
             return a;
         },
-        [](DihedralScan a, const DihedralScan& b) {
+        [](Acc a, const Acc& b) {
             a.bad += b.bad;
-            a.min_score = std::min(a.min_score, b.min_score);
-            a.min_deg = std::min(a.min_deg, b.min_deg);
-            a.max_deg = std::max(a.max_deg, b.max_deg);
+            a.cmin = std::min(a.cmin, b.cmin);
+            a.cmax = std::max(a.cmax, b.cmax);
             return a;
         });
+    DihedralScan s;
+    s.bad = acc.bad;
+    if (model.tets.empty()) return s;
+    s.min_deg = degrees(acc.cmax), s.max_deg = degrees(acc.cmin);
+    s.min_score = score.from_extremes(s.min_deg, s.max_deg);
+    return s;
 }
 
 ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {

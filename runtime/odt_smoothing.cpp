@@ -8,22 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <numeric>
 #include <vector>
 
 #include "runtime/model_check.h"
+#include "runtime/tet_index.h"
 
 namespace strata {
 namespace {
-
-// The circumcentre of a tet; false if it is flat.
-bool circumcentre(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3& out) {
-    const Vec3 u = b - a, v = c - a, w = d - a;
-    const double den = 2 * dot(u, cross(v, w));
-    if (!(std::abs(den) > 0)) return false;
-    out = a + (cross(v, w) * dot(u, u) + cross(w, u) * dot(v, v) + cross(u, v) * dot(w, w)) / den;
-    return std::isfinite(out.x) && std::isfinite(out.y) && std::isfinite(out.z);
-}
 
 // What a move is judged by, over one vertex's tets. Dihedral angles as
 // cosines (the same order reversed; no acos in the inner loop).
@@ -40,71 +31,81 @@ struct Bounds {
     double cos_below, cos_above;  // cosines of the bounds: outside if cos > cos_below or cos < cos_above
 };
 
-// One tet's radius ratio (as tet_radius_ratio in model_check.h) and the
-// cosines of its smallest and largest dihedral angle, from its four face
-// normals; false if it is not positively oriented.
-bool tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& rr, double& cos_small,
-               double& cos_large) {
+// One tet's shape as a move is judged: its radius ratio (as
+// tet_radius_ratio in model_check.h, up to rounding), the cosines of its
+// smallest and largest dihedral angle from its four face normals, and the
+// terms of the ODT point: 6 * volume and 6 * volume * circumcentre (as
+// a * 6V - N / 2, N below), with no division. `ok` is false (and the rest
+// unset) if the tet is not positively oriented.
+// Why this form: it is the smoothing's inner loop. One reciprocal a face
+// instead of three divisions to normalise it; the radius ratio
+// 3 r_in / r_circ = 36 V^2 / (|N| sum |n_i|) with one division; and a value
+// returned, not out-parameters, which may alias and are then stored and
+// reloaded at each step (a third of the loop's time, measured).
+struct TetShape {
+    bool ok = false;
+    double rr, cos_small, cos_large, vol6;
+    Vec3 odt;
+};
+
+TetShape tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    TetShape s;
     const Vec3 B = b - a, C = c - a, D = d - a;
     const Vec3 n1 = cross(D, C), n2 = cross(B, D), n3 = cross(C, B);  // outward, faces opposite b, c, d
     const double vol6 = -dot(B, n1);                                   // = det(B, C, D)
-    if (!(vol6 > 0)) return false;
+    if (!(vol6 > 0)) return s;
     const Vec3 n0 = cross(c - b, d - b);  // outward, the face opposite a
     const double l0 = length(n0), l1 = length(n1), l2 = length(n2), l3 = length(n3);
-    const Vec3 cc = (n1 * dot(B, B) + n2 * dot(C, C) + n3 * dot(D, D)) / (-2 * vol6);
-    const double rc = length(cc), rin = vol6 / (l0 + l1 + l2 + l3);
-    rr = rc > 0 ? std::clamp(3 * rin / rc, 0.0, 1.0) : 0;
-    const Vec3 u[4] = {n0 / l0, n1 / l1, n2 / l2, n3 / l3};
-    cos_small = -INFINITY, cos_large = INFINITY;
+    const Vec3 N = n1 * dot(B, B) + n2 * dot(C, C) + n3 * dot(D, D);  // the circumcentre is a - N / (2 * vol6)
+    const double nN = length(N);
+    const Vec3* n[4] = {&n0, &n1, &n2, &n3};
+    const double inv[4] = {1 / l0, 1 / l1, 1 / l2, 1 / l3};
+    double hi = -INFINITY, lo = INFINITY;
     for (int i = 0; i < 4; ++i)
         for (int j = i + 1; j < 4; ++j) {
-            const double x = -dot(u[i], u[j]);  // the cosine of the dihedral angle at the edge the faces share
-            cos_small = std::max(cos_small, x), cos_large = std::min(cos_large, x);
+            const double x = -dot(*n[i], *n[j]) * (inv[i] * inv[j]);  // the cosine at the edge the faces share
+            hi = std::max(hi, x), lo = std::min(lo, x);
         }
-    return true;
-}
-
-// Vertex-to-tet incidence in compressed rows.
-struct Stars {
-    std::vector<std::size_t> first;  // 4 entries a tet: past 2^31 for 540 M tets
-    std::vector<int32_t> tets;
-    const int32_t* begin(int32_t v) const { return tets.data() + first[v]; }
-    const int32_t* end(int32_t v) const { return tets.data() + first[v + 1]; }
-};
-
-Stars build_stars(const TetModel& m) {
-    Stars s;
-    s.first.assign(static_cast<std::size_t>(m.num_vertices()) + 1, 0);
-    for (const Tet& t : m.tets)
-        for (int32_t x : t) ++s.first[x + 1];
-    std::partial_sum(s.first.begin(), s.first.end(), s.first.begin());
-    s.tets.resize(m.tets.size() * 4);
-    std::vector<std::size_t> at(s.first.begin(), s.first.end() - 1);
-    for (int32_t t = 0; t < m.num_tets(); ++t)
-        for (int32_t x : m.tets[t]) s.tets[at[x]++] = t;  // increasing tet order within each star
+    s.ok = true;
+    s.rr = nN > 0 ? std::min(1.0, 6 * vol6 * vol6 / (nN * (l0 + l1 + l2 + l3))) : 0;
+    s.cos_small = hi, s.cos_large = lo, s.vol6 = vol6;
+    s.odt = a * vol6 - N * 0.5;
     return s;
 }
 
+// Vertex-to-tet incidence: the model's own index (tet ids ascending),
+// usually built already by the mesher's or repair's adjacency.
+using Stars = TetModel::Topology;
+
 // The shape of v's star with v at `at`; the outside count only with bounds.
-StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec3& at, const Bounds* bounds) {
+// With `odt`, also the star's ODT point: the volume-weighted mean of its
+// circumcentres (left unset if the star is not valid).
+StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec3& at, const Bounds* bounds,
+                     Vec3* odt = nullptr, double* volume = nullptr) {
     StarShape s;
+    Vec3 sum{0, 0, 0};
+    double sum_vol6 = 0;
     for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
         Vec3 p[4];
         for (int i = 0; i < 4; ++i) {
             const int32_t x = m.tets[*t][i];
             p[i] = x == v ? at : m.positions[x];
         }
-        double rr, small, large;
-        if (!tet_shape(p[0], p[1], p[2], p[3], rr, small, large)) {
+        const TetShape k = tet_shape(p[0], p[1], p[2], p[3]);
+        if (!k.ok) {
             s.valid = false;
             return s;
         }
+        const double rr = k.rr, small = k.cos_small, large = k.cos_large;
+        sum_vol6 += k.vol6;
+        sum = sum + k.odt;
         if (rr < s.min_rr) s.min_rr = rr, s.worst[0] = t;
         if (small > s.cos_smallest) s.cos_smallest = small, s.worst[1] = t;
         if (large < s.cos_largest) s.cos_largest = large, s.worst[2] = t;
         s.sum_rr += rr;
         if (bounds) s.outside += small > bounds->cos_below || large < bounds->cos_above;
     }
+    if (odt && sum_vol6 > 0) *odt = sum / sum_vol6, *volume = sum_vol6 / 6;
     return s;
 }
 
@@ -120,9 +121,8 @@ bool worsens_an_extreme(const TetModel& m, int32_t v, const Vec3& at, const Star
             const int32_t x = m.tets[*was.worst[e]][i];
             p[i] = x == v ? at : m.positions[x];
         }
-        double rr, small, large;
-        if (!tet_shape(p[0], p[1], p[2], p[3], rr, small, large)) return true;
-        if (rr < was.min_rr || small > was.cos_smallest || large < was.cos_largest) return true;
+        const TetShape k = tet_shape(p[0], p[1], p[2], p[3]);
+        if (!k.ok || k.rr < was.min_rr || k.cos_small > was.cos_smallest || k.cos_large < was.cos_largest) return true;
     }
     return false;
 }
@@ -135,23 +135,16 @@ bool better_angles(const StarShape& now, const StarShape& was) {
 }
 
 // Tries the ODT position of v (full, half and quarter step); true if moved.
+// A star with a tet that is not positive stays as it is.
 bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds) {
-    Vec3 sum{0, 0, 0};
+    const Vec3 from = m.positions[v];
+    Vec3 target;
     double volume = 0;
-    for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
-        const Tet& T = m.tets[*t];
-        Vec3 c;
-        if (!circumcentre(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]], c)) return false;
-        const double w = m.tet_volume(*t);
-        sum = sum + c * w;
-        volume += w;
-    }
-    if (!(volume > 0)) return false;
-    const Vec3 from = m.positions[v], target = sum / volume;
+    const StarShape was = star_shape(m, stars, v, from, &bounds, &target, &volume);
+    if (!was.valid || !(volume > 0)) return false;
     // In a regular stretch of lattice (no cut next to it) the vertex is its
     // star's ODT point already, up to rounding: nothing to try.
     if (!(length(target - from) > 1e-6 * std::cbrt(volume))) return false;
-    const StarShape was = star_shape(m, stars, v, from, &bounds);
     for (double step : {1.0, 0.5, 0.25}) {
         const Vec3 p = from + (target - from) * step;
         if (worsens_an_extreme(m, v, p, was)) continue;
@@ -198,7 +191,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
             for (int i = 0; i < 4; ++i)
                 if (i != f) movable[m.tets[t][i]] = 0;
         }
-    const Stars stars = build_stars(m);
+    const Stars& stars = m.topology();
     // Greedy colouring: a vertex takes the smallest class none of the
     // movable vertices sharing a tet with it has taken yet.
     std::vector<int32_t> colour(static_cast<std::size_t>(nv), -1);
@@ -246,6 +239,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
                 },
                 std::plus<std::size_t>());
         }
+    if (st.moves) m.invalidate_geometry();  // the spatial grids; the vertex-to-tet index stays valid
     if (options.measure_radius_ratio) st.mean_radius_ratio_after = mean_radius_ratio(m);
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return st;

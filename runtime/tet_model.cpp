@@ -57,8 +57,8 @@ Box TetModel::bounds() const {
 
 void TetModel::rebuild_adjacency() {
     // Each face is matched at its smallest vertex: that vertex gathers the
-    // faces it owns from its incident tets, sorts them by the other two
-    // vertices and pairs equal ones. Every face slot is written by exactly
+    // faces it owns from its incident tets and pairs those with the same
+    // other two vertices. Every face slot is written by exactly
     // one vertex, so this is parallel and deterministic.
     invalidate_index();
     const Topology& topo = topology();
@@ -71,6 +71,7 @@ void TetModel::rebuild_adjacency() {
     };
     tbb::parallel_for(tbb::blocked_range<int32_t>(0, num_vertices(), 2048), [&](const tbb::blocked_range<int32_t>& r) {
         std::vector<Owned> owned;
+        std::vector<int32_t> table;
         owned.reserve(64);
         for (int32_t v = r.begin(); v != r.end(); ++v) {
             owned.clear();
@@ -94,23 +95,28 @@ void TetModel::rebuild_adjacency() {
                     owned.push_back({(static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(w), *it, f});
                 }
             }
-            // By key, then tet: the tets come in ascending order, so a
-            // stable sort by key suffices (insertion: the lists are short).
-            for (std::size_t i = 1; i < owned.size(); ++i) {
-                const Owned x = owned[i];
-                std::size_t j = i;
-                for (; j > 0 && owned[j - 1].key > x.key; --j) owned[j] = owned[j - 1];
-                owned[j] = x;
-            }
-            for (std::size_t i = 0; i + 1 < owned.size();) {
-                if (owned[i].key == owned[i + 1].key) {
-                    neighbors[owned[i].tet][owned[i].face] = owned[i + 1].tet;
-                    neighbors[owned[i + 1].tet][owned[i + 1].face] = owned[i].tet;
-                    std::size_t j = i + 2;  // a face in more than two tets stays unmatched beyond the first pair
-                    while (j < owned.size() && owned[j].key == owned[i].key) ++j;
-                    i = j;
-                } else {
-                    ++i;
+            // Pair equal keys by a small open-addressing table: the first
+            // two of a key in the order above (ascending tet, then face) are
+            // matched, as a stable sort by key would pair them, at a probe
+            // or two each (the insertion sort this replaces was half of
+            // the whole pass). A slot holds an entry's index, plus n once
+            // its key is paired.
+            const int32_t n = static_cast<int32_t>(owned.size());
+            int bits = 4;
+            while ((1 << bits) < 2 * n) ++bits;
+            table.assign(std::size_t(1) << bits, -1);
+            const std::size_t mask = table.size() - 1;
+            for (int32_t i = 0; i < n; ++i) {
+                const uint64_t key = owned[i].key;
+                std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+                while (table[h] >= 0 && owned[table[h] >= n ? table[h] - n : table[h]].key != key) h = (h + 1) & mask;
+                const int32_t j = table[h];
+                if (j < 0) {
+                    table[h] = i;
+                } else if (j < n) {  // a face in more than two tets stays unmatched beyond the first pair
+                    neighbors[owned[j].tet][owned[j].face] = owned[i].tet;
+                    neighbors[owned[i].tet][owned[i].face] = owned[j].tet;
+                    table[h] = j + n;
                 }
             }
         }

@@ -113,6 +113,23 @@ TEST(OdtSmoothing, GivesTheSameModelOnOneThreadAsOnTwo) {
     }
 }
 
+// The model's spatial index, built before the smoothing, answers for the
+// moved positions after it (the smoothing drops the stale grids).
+TEST(OdtSmoothing, SpatialQueriesSeeTheMovedVertices) {
+    TetModel m = mesh_lattice(nested_layers(16), table({"crust", "mantle", "core"}), quiet_lattice());
+    const TetModel before = m;
+    (void)m.vertices_in_sphere({0, 0, 0}, 0.1);  // builds the grids
+    ASSERT_GT(smooth_interior_vertices(m).moves, 0u);
+    std::size_t checked = 0;
+    for (int32_t v = 0; v < m.num_vertices() && checked < 200; ++v) {
+        if (length(m.positions[v] - before.positions[v]) < 1e-3) continue;
+        ++checked;
+        const std::vector<int32_t> near = m.vertices_in_sphere(m.positions[v], 1e-9);
+        EXPECT_EQ(near, std::vector<int32_t>{v}) << "vertex " << v;
+    }
+    EXPECT_GT(checked, 20u);
+}
+
 // A regular octahedron around one vertex: the optimal Delaunay position of
 // the centre is the octahedron's centre, by symmetry. Displaced, the centre
 // moves back towards it, and the eight tets get rounder.

@@ -1,6 +1,9 @@
 // TetModel: adjacency, boundary, surfaces, editing operations, spatial queries.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -56,6 +59,62 @@ TEST(TetModel, AdjacencyOfTwoTets) {
         Vec3 n = cross(m.positions[b.v[1]] - m.positions[b.v[0]], m.positions[b.v[2]] - m.positions[b.v[0]]);
         EXPECT_GT(dot(n, m.positions[b.v[0]] - c), 0);
     }
+}
+
+// Face neighbours against a map of sorted faces built here: on a lattice
+// model with its vertices renumbered at random (so that the face owners and
+// the lists' sizes vary), and with a face in three tets, where the first two
+// tets in index order are paired and the third stays unmatched.
+TEST(TetModel, AdjacencyMatchesAFaceMap) {
+    TetModel m = ball_model(12);
+    std::mt19937 rng(11);
+    std::vector<int32_t> perm(m.positions.size());
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Vec3> pos(m.positions.size());
+    for (std::size_t v = 0; v < perm.size(); ++v) pos[perm[v]] = m.positions[v];
+    m.positions = pos;
+    for (Tet& t : m.tets)
+        for (int32_t& v : t) v = perm[v];
+    // a third tet on the first interior face (a fourth vertex far off)
+    int32_t t0 = 0;
+    int f0 = 0;
+    while (m.neighbors[t0][f0] == kNoNeighbor)
+        if (++f0 == 4) f0 = 0, ++t0;
+    Tet extra;
+    for (int i = 0, n = 1; i < 4; ++i)
+        if (i != f0) extra[n++] = m.tets[t0][i];
+    m.positions.push_back({9, 9, 9});
+    extra[0] = static_cast<int32_t>(m.positions.size() - 1);
+    m.tets.push_back(extra);
+    m.tet_material.push_back(m.tet_material[t0]);
+    m.rebuild_adjacency();
+
+    std::map<std::array<int32_t, 3>, std::vector<std::pair<int32_t, int>>> faces;
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int f = 0; f < 4; ++f) {
+            std::array<int32_t, 3> key;
+            int n = 0;
+            for (int i = 0; i < 4; ++i)
+                if (i != f) key[n++] = m.tets[t][i];
+            std::sort(key.begin(), key.end());
+            faces[key].push_back({t, f});  // tets ascending
+        }
+    std::size_t triple = 0, boundary = 0;
+    for (const auto& [key, slots] : faces) {
+        ASSERT_LE(slots.size(), 3u);
+        triple += slots.size() == 3;
+        if (slots.size() >= 2) {
+            EXPECT_EQ(m.neighbors[slots[0].first][slots[0].second], slots[1].first);
+            EXPECT_EQ(m.neighbors[slots[1].first][slots[1].second], slots[0].first);
+        }
+        for (std::size_t i = slots.size() >= 2 ? 2 : 0; i < slots.size(); ++i) {
+            EXPECT_EQ(m.neighbors[slots[i].first][slots[i].second], kNoNeighbor);
+            ++boundary;
+        }
+    }
+    EXPECT_EQ(triple, 1u);
+    EXPECT_EQ(m.boundary.size(), boundary);
 }
 
 TEST(TetModel, CheckDetectsBrokenModels) {
