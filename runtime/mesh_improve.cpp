@@ -121,6 +121,7 @@ void add_second_pass(ImproveStats& first, const ImproveStats& second, double tol
     first.flips_22 += second.flips_22, first.flips_44 += second.flips_44;
     first.edge_removals += second.edge_removals;
     first.collapses += second.collapses, first.smooths += second.smooths, first.relabels += second.relabels;
+    first.edge_splits += second.edge_splits;
     first.repair_tries += second.repair_tries;
     first.seconds += second.seconds, first.setup_seconds += second.setup_seconds;
     first.write_seconds += second.write_seconds;
@@ -137,9 +138,11 @@ void add_second_pass(ImproveStats& first, const ImproveStats& second, double tol
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
     const bool ladder = max_tolerance > options.interface_tolerance;
     const TetModel original = ladder ? model : TetModel{};
-    // the compass search is for the rungs and the second pass (see ImproveOptions)
+    // the compass search is for the rungs and the second pass, the edge
+    // split for the second pass (see ImproveOptions)
     ImproveOptions first = options;
     first.repair_compass_search = false;
+    first.repair_edge_split = false;
     ImproveStats best = improve_mesh(model, first);
     best.final_interface_tolerance = options.interface_tolerance;
     if (best.bad_after == 0) return best;
@@ -157,6 +160,7 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
             ImproveOptions o = options;
             o.interface_tolerance = t;
             o.max_interface_tolerance = std::max(options.max_interface_tolerance, t);
+            o.repair_edge_split = false;  // the second pass's (see ImproveOptions)
             ImproveStats st = improve_mesh(trial, o);
             st.final_interface_tolerance = t;
             const bool better = st.bad_after < best.bad_after ||

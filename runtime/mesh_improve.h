@@ -140,6 +140,18 @@ struct ImproveOptions {
     // of radius 1 in precedence, 0.05 apart, 48 cells, 1 % bad: 12 s of
     // repair became 187 s, and 5.9 k tets stayed bad instead of 5.2 k).
     bool repair_compass_search = true;
+    // Repair's last action on a bad tet: split one of its edges (longest
+    // first) inside one material at a new vertex, placed by a compass search
+    // in the ring of tets round the edge; kept only if every tet of the ring
+    // is then within the bounds (runtime/edge_split.cpp). Adds a vertex and
+    // as many tets as the ring had. Not where the input is crowded, and in
+    // repair_with_tolerance_ladder only in the second pass: in the rungs it
+    // changes their course (measured, session 12: through `strata run` the
+    // armadillo at 200 and 288 cells, clean without it, kept 1-5 bad tets
+    // with it in the rungs in three of four variants tried; with it in
+    // every rung the one variant that stayed clean took 1.4x as long on two
+    // nearly coincident spheres, whose bad tets mostly cannot be mended).
+    bool repair_edge_split = true;
     // repair_with_tolerance_ladder: where the kept repair still leaves a few
     // bad tets (at most repair_second_pass_max_fraction of the tets), the
     // kept model is repaired once more, its interfaces now the reference,
@@ -176,6 +188,7 @@ struct ImproveStats {
     std::size_t edge_removals = 0;  // other edge removals: larger rings, interface and boundary flips, caps
     std::size_t collapses = 0, smooths = 0;
     std::size_t relabels = 0;  // repair: folded tets given a neighbour's material (then flipped or collapsed)
+    std::size_t edge_splits = 0;  // repair: edges split at a new vertex (repair_edge_split)
     int passes = 0;
     double final_interface_tolerance = 0;  // in units of h
     double length_scale = 0;               // h used

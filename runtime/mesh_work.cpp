@@ -239,6 +239,13 @@ void MeshWork::give_back(TetModel& m) {
     if (has_params) m.tet_params = std::move(params);
 }
 
+namespace {
+Color3 material_colour(const MaterialTable& materials, MaterialId k) {
+    const Vec3 c = k >= 0 && k < materials.size() ? materials[k].color : Vec3{0.8, 0.8, 0.8};
+    return {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z)};
+}
+}  // namespace
+
 void MeshWork::write(TetModel& out, const TetModel& original) const {
     std::vector<int32_t> remap(pos.size(), -1);
     for (std::size_t t = 0; t < tets.size(); ++t)
@@ -255,7 +262,10 @@ void MeshWork::write(TetModel& out, const TetModel& original) const {
     for (std::size_t v = 0; v < pos.size(); ++v)
         if (remap[v] >= 0) {
             out.positions[remap[v]] = pos[v];
-            if (colors) out.colors[remap[v]] = original.colors[v];
+            if (colors)
+                out.colors[remap[v]] = v < original.colors.size()
+                                           ? original.colors[v]
+                                           : material_colour(original.materials, new_vertex_material[v - original.colors.size()]);
         }
     for (std::size_t t = 0; t < tets.size(); ++t) {
         if (!alive[t]) continue;
@@ -382,6 +392,10 @@ void MeshWork::write_in_place(TetModel& m) {
     tets.resize(nf);
     mat.resize(nf);
     if (has_params) params.resize(nf);
+    // vertices made by edge splits take their material's colour, as
+    // set_default_colors would give them (all their tets are of it)
+    if (!new_vertex_material.empty() && m.colors.size() + new_vertex_material.size() == pos.size())
+        for (MaterialId k : new_vertex_material) m.colors.push_back(material_colour(m.materials, k));
     const bool colors = m.colors.size() == pos.size();
     if (compact) {
         for (std::size_t v = 0; v < pos.size(); ++v)

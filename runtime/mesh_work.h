@@ -150,6 +150,13 @@ public:
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
     bool try_smooth(int32_t v, ImproveStats& st);
+    // Repair: splits edge e of t at a new vertex placed by a compass search
+    // in the ring of tets round the edge (runtime/edge_split.cpp), if the
+    // ring is closed and of t's material and the split raises its minimum.
+    bool try_edge_split(int32_t t, int e, ImproveStats& st);
+    // Appends a vertex inside material m (for its default colour on write).
+    int32_t add_vertex(const Vec3& p, MaterialId m);
+    std::vector<MaterialId> new_vertex_material;  // of the vertices add_vertex made, in order
     // Relabelling (runtime/tet_relabel.cpp): may tet t, every vertex on an
     // interface, take material m from a face neighbour (the interface moved
     // within max_interface_tolerance * h, volumes within budget)?

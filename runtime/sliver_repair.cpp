@@ -53,7 +53,15 @@ bool try_actions(MeshWork& w, int32_t t, ImproveStats& st) {
     const Tet k = w.tets[t];
     for (int32_t v : k)
         if (w.alive[t] && w.try_smooth(v, st)) changed = true;
-    return changed;
+    if (changed || !w.opt.repair_edge_split) return changed;
+    // Last: split one of its edges, the longest first.
+    int order[6] = {0, 1, 2, 3, 4, 5};
+    double len[6];
+    for (int e = 0; e < 6; ++e) len[e] = length(w.pos[k[kTetEdges[e][0]]] - w.pos[k[kTetEdges[e][1]]]);
+    std::stable_sort(order, order + 6, [&](int x, int y) { return len[x] > len[y]; });
+    for (int e : order)
+        if (w.try_edge_split(t, e, st)) return true;
+    return false;
 }
 
 // The actions; then, for a tet an interface folds through, each material
@@ -141,6 +149,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
         // be mended distorts the tets around them (the raw 16-cell sphere
         // lattice, 8 % bad: mean radius ratio 0.543 -> 0.535 with it)
         w.opt.repair_compass_search = false;
+        w.opt.repair_edge_split = false;
     }
     auto consider = [&](int32_t x) {
         if (static_cast<std::size_t>(x) >= queued.size()) queued.resize(w.tets.size(), 0);

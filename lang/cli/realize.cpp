@@ -356,6 +356,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                             " flips, " + std::to_string(stats.collapses) + " collapses, " +
                             std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
                             " relabelled" +
+                            (stats.edge_splits > 0 ? ", " + std::to_string(stats.edge_splits) + " edges split" : std::string()) +
                             (stats.final_interface_tolerance > o.interface_tolerance
                                  ? ", interfaces allowed to move " + lang::number_text(stats.final_interface_tolerance) +
                                        " h, all coarsened by accuracy"

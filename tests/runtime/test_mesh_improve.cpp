@@ -931,6 +931,103 @@ TEST(SliverRepair, AFoldedInterfaceSliverTakesItsNeighboursMaterial) {
     EXPECT_EQ(iv.size(), 4u);
 }
 
+// An edge a-b along z with a ring of five vertices round it, one of them
+// (r0) almost on it: the ring's tets beside r0 are flat. All of material 0,
+// or with two_materials the first two tets of material 1 (the edge then
+// lies on their interface).
+TetModel long_edge_ring(bool two_materials = false) {
+    TetModel m;
+    m.materials = table({"inside", "other"});
+    const double L = 1.0;
+    m.positions = {{0, 0, -L}, {0, 0, L}, {0.08, 0, 0}};
+    for (int i = 1; i < 5; ++i) m.positions.push_back({std::cos(2 * M_PI * i / 5), std::sin(2 * M_PI * i / 5), 0});
+    for (int i = 0; i < 5; ++i) {
+        Tet t{0, 1, 2 + i, 2 + (i + 1) % 5};
+        if (signed_volume(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]) < 0)
+            std::swap(t[2], t[3]);
+        m.tets.push_back(t);
+        m.tet_material.push_back(two_materials && i < 2 ? 1 : 0);
+    }
+    m.rebuild_adjacency();
+    m.set_default_colors();
+    return m;
+}
+
+// The edge split (runtime/edge_split.cpp), driven directly: the five flat
+// tets round the long edge become ten with every angle within 12..162; the
+// outer boundary, the volume and the other vertices stay exactly as they
+// were; the new vertex lies inside and gets its material's colour. Round an
+// edge between two materials it refuses and changes nothing.
+TEST(SliverRepair, AnEdgeSplitMendsTheRingRoundALongEdge) {
+    TetModel m = long_edge_ring();
+    ASSERT_EQ(conformity_problems(m), "");
+    ASSERT_GE(count_bad(m), 2u);
+    ImproveOptions o = repair_options();
+    o.length_scale = 1.0;
+    improve::MeshWork w(m, o);
+    int e = -1;
+    for (int k = 0; k < 6; ++k)
+        if (std::minmax(w.tets[0][kTetEdges[k][0]], w.tets[0][kTetEdges[k][1]]) == std::minmax(int32_t(0), int32_t(1))) e = k;
+    ASSERT_GE(e, 0);
+    ImproveStats st;
+    ASSERT_TRUE(w.try_edge_split(0, e, st));
+    EXPECT_EQ(st.edge_splits, 1u);
+    TetModel out;
+    w.write(out, m);
+    expect_sound(out);
+    EXPECT_EQ(out.tets.size(), 10u);
+    ASSERT_EQ(out.positions.size(), 8u);
+    EXPECT_EQ(count_bad(out), 0u);
+    for (std::size_t v = 0; v < m.positions.size(); ++v) EXPECT_EQ(out.positions[v], m.positions[v]) << v;
+    // the new vertex: strictly inside the ring, in its material's colour
+    const Vec3 p = out.positions[7];
+    EXPECT_LT(std::abs(p.z), 1.0);
+    EXPECT_LT(std::hypot(p.x, p.y), 1.0);
+    const Vec3 c = m.materials[0].color;
+    EXPECT_EQ(out.colors[7], (Color3{static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z)}));
+    // the same volume and the same outer boundary (as sorted position triples)
+    EXPECT_NEAR(material_volumes(out)[0], material_volumes(m)[0], 1e-12);
+    auto faces = [](const TetModel& x) {
+        std::vector<std::array<std::array<double, 3>, 3>> f;
+        for (const BoundaryTriangle& b : x.boundary) {
+            std::array<std::array<double, 3>, 3> t;
+            for (int k = 0; k < 3; ++k) t[k] = {x.positions[b.v[k]].x, x.positions[b.v[k]].y, x.positions[b.v[k]].z};
+            std::sort(t.begin(), t.end());
+            f.push_back(t);
+        }
+        std::sort(f.begin(), f.end());
+        return f;
+    };
+    out.rebuild_adjacency();
+    EXPECT_EQ(faces(out), faces(m));
+
+    // round an edge between two materials: refused, nothing changed
+    TetModel two = long_edge_ring(true);
+    improve::MeshWork w2(two, o);
+    ImproveStats st2;
+    EXPECT_FALSE(w2.try_edge_split(0, e, st2));
+    EXPECT_EQ(st2.edge_splits, 0u);
+    TetModel out2;
+    w2.write(out2, two);
+    EXPECT_EQ(out2.positions.size(), two.positions.size());
+    EXPECT_EQ(out2.tets, two.tets);
+}
+
+// Through repair the split is the last resort: here removing the edge (the
+// best triangulation of the five-vertex ring) mends the ring first, and no
+// vertex is added.
+TEST(SliverRepair, TheEdgeSplitComesAfterTheFlips) {
+    TetModel m = long_edge_ring();
+    ImproveOptions o = repair_options();
+    o.length_scale = 1.0;
+    const ImproveStats st = improve_mesh(m, o);
+    expect_sound(m);
+    EXPECT_EQ(count_bad(m), 0u);
+    EXPECT_EQ(st.edge_removals, 1u);
+    EXPECT_EQ(st.edge_splits, 0u);
+    EXPECT_EQ(m.positions.size(), 7u);
+}
+
 // The repair tolerance for coarsened interfaces: 1.5 x the accuracy in
 // units of h, never below the default (0.05) nor above 0.3; the default
 // where some interface is fine (min_accuracy 0).
