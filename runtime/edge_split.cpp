@@ -86,26 +86,13 @@ bool MeshWork::try_edge_split(int32_t t, int e, ImproveStats& st) {
     Vec3 best = (pos[a] + pos[b]) * 0.5;
     double best_q = evaluate(best, -INFINITY);
     if (best_q < 0) return false;
-    static const std::vector<Vec3> dirs = [] {
-        std::vector<Vec3> d;
-        for (int x = -1; x <= 1; ++x)
-            for (int y = -1; y <= 1; ++y)
-                for (int z = -1; z <= 1; ++z)
-                    if (x || y || z) d.push_back(normalize(Vec3{double(x), double(y), double(z)}));
-        return d;
-    }();
-    for (double step = 0.25; step > 0.01; step *= 0.5)
-        for (int moves = 0; moves < 8; ++moves) {
-            Vec3 next = best;
-            double next_q = best_q;
-            for (const Vec3& d : dirs) {
-                const Vec3 p = best + d * (step * len);
-                const double q = evaluate(p, next_q + smooth_gain);
-                if (q > 0) next = p, next_q = q;
-            }
-            if (next_q == best_q) break;
-            best = next, best_q = next_q;
-        }
+    compass_search(
+        best, best_q, 0.25, 0.01, len, smooth_gain,
+        [&](const Vec3& c, double need, Vec3& p) {
+            p = c;
+            return evaluate(c, need);
+        },
+        [](double) { return false; });
     // Kept only where it mends the ring: a split that merely lifts a bad
     // tet a little adds a vertex the later actions then work around, and
     // on the armadillo at 288 cells such partial splits in the ladder's

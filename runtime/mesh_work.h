@@ -208,6 +208,42 @@ private:
     std::vector<double> smooth_failed_tol_;
 };
 
+// The 26 unit directions to the neighbours of a cube's centre.
+inline const std::vector<Vec3>& compass_directions() {
+    static const std::vector<Vec3> dirs = [] {
+        std::vector<Vec3> d;
+        for (int x = -1; x <= 1; ++x)
+            for (int y = -1; y <= 1; ++y)
+                for (int z = -1; z <= 1; ++z)
+                    if (x || y || z) d.push_back(normalize(Vec3{double(x), double(y), double(z)}));
+        return d;
+    }();
+    return dirs;
+}
+
+// Compass search on a minimum over a star (repair's smoothing and edge
+// split): from `at` (value q), each round tries the 26 directions at
+// step * unit and moves to the best point whose value beats q by `gain`,
+// up to 8 moves a step; the step halves from `first` while above `last`
+// and done(q) is false. trial(c, need, p) gives the value at c (or at the
+// point p it places c at), or -1 if refused or not above need.
+template <class Trial, class Done>
+void compass_search(Vec3& at, double& q, double first, double last, double unit, double gain, Trial&& trial,
+                    Done&& done) {
+    for (double step = first; step > last && !done(q); step *= 0.5)
+        for (int moves = 0; moves < 8; ++moves) {
+            Vec3 next = at;
+            double next_q = q;
+            for (const Vec3& d : compass_directions()) {
+                Vec3 p;
+                const double v = trial(at + d * (step * unit), next_q + gain, p);
+                if (v > 0) next = p, next_q = v;
+            }
+            if (next_q == q) break;
+            at = next, q = next_q;
+        }
+}
+
 inline std::array<int32_t, 3> sorted3(int32_t a, int32_t b, int32_t c) {
     if (a > b) std::swap(a, b);
     if (b > c) std::swap(b, c);

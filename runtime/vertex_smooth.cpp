@@ -236,28 +236,10 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     if (repair && opt.repair_compass_search && !curve && best_q < dihedral.below_deg) {
         Vec3 cur = best;
         double cur_q = best_q;
-        static const std::vector<Vec3> dirs = [] {
-            std::vector<Vec3> d;
-            for (int a = -1; a <= 1; ++a)
-                for (int b = -1; b <= 1; ++b)
-                    for (int c = -1; c <= 1; ++c)
-                        if (a || b || c) d.push_back(normalize(Vec3{double(a), double(b), double(c)}));
-            return d;
-        }();
-        for (double step = 0.2; step > 0.01 && cur_q < dihedral.below_deg; step *= 0.5) {
-            for (int moves = 0; moves < 8; ++moves) {
-                Vec3 next = cur;
-                double next_q = cur_q;
-                for (const Vec3& d : dirs) {
-                    Vec3 p;
-                    if (!place(cur + d * (step * h), p)) continue;
-                    const double q = evaluate(p, next_q + kGain);
-                    if (q > 0) next = p, next_q = q;
-                }
-                if (next_q == cur_q) break;
-                cur = next, cur_q = next_q;
-            }
-        }
+        compass_search(
+            cur, cur_q, 0.2, 0.01, h, kGain,
+            [&](const Vec3& c, double need, Vec3& p) { return place(c, p) ? evaluate(p, need) : -1.0; },
+            [&](double q) { return !(q < dihedral.below_deg); });
         if (cur_q > best_q) best = cur, best_q = cur_q;
     }
     if (!(best_q > before)) {
