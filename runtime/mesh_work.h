@@ -152,7 +152,8 @@ public:
     bool try_smooth(int32_t v, ImproveStats& st);
     // Repair: splits edge e of t at a new vertex placed by a compass search
     // in the ring of tets round the edge (runtime/edge_split.cpp), if the
-    // ring is closed and of t's material and the split raises its minimum.
+    // ring is closed and of t's material and the split brings every tet of
+    // it within the bounds.
     bool try_edge_split(int32_t t, int e, ImproveStats& st);
     // Appends a vertex inside material m (for its default colour on write).
     int32_t add_vertex(const Vec3& p, MaterialId m);
