@@ -682,6 +682,7 @@ TEST(SliverRepair, TheToleranceLadderKeepsTheBestRung) {
 // model that two plain repairs in a row give, its stats the sum of both.
 TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
     int second_passes = 0;
+    std::size_t plain_splits = 0;
     for (int cells : {16, 20, 24}) {
         SCOPED_TRACE(cells);
         const TetModel lattice = mesh_lattice(wavy_candy(cells), table({"candy", "frosting", "foil"}), quiet_lattice());
@@ -691,6 +692,13 @@ TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
         one.repair_second_pass_tolerance = 0;
         TetModel first = lattice;
         const ImproveStats fs = repair_with_tolerance_ladder(first, one, 0.3);
+        // the ladder's first repair and its rungs do not split edges (the
+        // second pass may), where a plain repair of the same model does
+        EXPECT_EQ(fs.edge_splits, 0u);
+        {
+            TetModel plain = lattice;
+            plain_splits += improve_mesh(plain, o).edge_splits;
+        }
         TetModel want = first;
         std::size_t want_bad = fs.bad_after;
         double want_tol = 0;
@@ -722,6 +730,7 @@ TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, 2 * o.volume_tolerance) << "material " << k;
     }
     EXPECT_GE(second_passes, 1);  // the case this tests arose
+    EXPECT_GT(plain_splits, 0u);  // and splits would have been made
 }
 
 // Interface edges of a model (both ends on the same single interface),
