@@ -28,14 +28,7 @@ using namespace strata::test;
 std::set<int32_t> interface_vertices(const TetModel& m) {
     std::map<std::array<int32_t, 3>, std::vector<MaterialId>> faces;
     for (int32_t t = 0; t < m.num_tets(); ++t)
-        for (int f = 0; f < 4; ++f) {
-            std::array<int32_t, 3> key;
-            int n = 0;
-            for (int i = 0; i < 4; ++i)
-                if (i != f) key[n++] = m.tets[t][i];
-            std::sort(key.begin(), key.end());
-            faces[key].push_back(m.tet_material[t]);
-        }
+        for (int f = 0; f < 4; ++f) faces[sorted_face(m.tets[t], f)].push_back(m.tet_material[t]);
     std::set<int32_t> out;
     for (const auto& [key, mats] : faces)
         if (mats.size() == 1 || mats[0] != mats[1]) out.insert(key.begin(), key.end());

@@ -92,14 +92,7 @@ TEST(TetModel, AdjacencyMatchesAFaceMap) {
 
     std::map<std::array<int32_t, 3>, std::vector<std::pair<int32_t, int>>> faces;
     for (int32_t t = 0; t < m.num_tets(); ++t)
-        for (int f = 0; f < 4; ++f) {
-            std::array<int32_t, 3> key;
-            int n = 0;
-            for (int i = 0; i < 4; ++i)
-                if (i != f) key[n++] = m.tets[t][i];
-            std::sort(key.begin(), key.end());
-            faces[key].push_back({t, f});  // tets ascending
-        }
+        for (int f = 0; f < 4; ++f) faces[sorted_face(m.tets[t], f)].push_back({t, f});  // tets ascending
     std::size_t triple = 0, boundary = 0;
     for (const auto& [key, slots] : faces) {
         ASSERT_LE(slots.size(), 3u);

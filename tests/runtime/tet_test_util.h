@@ -96,6 +96,17 @@ inline SampledScene nested_precedence(int cells) {
 
 inline double ball_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 
+// The face of t opposite its vertex f, as sorted vertex ids (a key that
+// matches the same face seen from either side).
+inline std::array<int32_t, 3> sorted_face(const Tet& t, int f) {
+    std::array<int32_t, 3> key;
+    int n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != f) key[n++] = t[i];
+    std::sort(key.begin(), key.end());
+    return key;
+}
+
 inline std::vector<double> material_volumes(const TetModel& m) {
     std::vector<double> v(m.materials.size(), 0.0);
     for (int32_t t = 0; t < m.num_tets(); ++t) v[m.tet_material[t]] += m.tet_volume(t);
