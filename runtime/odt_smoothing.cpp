@@ -74,7 +74,8 @@ TetShape tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
 }
 
 // Vertex-to-tet incidence: the model's own index (tet ids ascending),
-// usually built already by the mesher's or repair's adjacency.
+// built already by the mesher's adjacency where repair changed nothing;
+// after a repair that wrote the model, built here on first use.
 using Stars = TetModel::Topology;
 
 // The shape of v's star with v at `at`; the outside count only with bounds.
