@@ -2,6 +2,8 @@
 #include "runtime/odt_smoothing.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -10,7 +12,9 @@
 #include <functional>
 #include <vector>
 
+#include "runtime/huge_pages.h"
 #include "runtime/model_check.h"
+#include "runtime/smoothing_tet_shape.h"
 #include "runtime/tet_index.h"
 
 namespace strata {
@@ -31,68 +35,28 @@ struct Bounds {
     double cos_below, cos_above;  // cosines of the bounds: outside if cos > cos_below or cos < cos_above
 };
 
-// One tet's shape as a move is judged: its radius ratio (as
-// tet_radius_ratio in model_check.h, up to rounding), the cosines of its
-// smallest and largest dihedral angle from its four face normals, and the
-// terms of the ODT point: 6 * volume and 6 * volume * circumcentre (as
-// a * 6V - N / 2, N below), with no division. `ok` is false (and the rest
-// unset) if the tet is not positively oriented.
-// Why this form: it is the smoothing's inner loop. One reciprocal a face
-// instead of three divisions to normalise it; the radius ratio
-// 3 r_in / r_circ = 36 V^2 / (|N| sum |n_i|) with one division; and a value
-// returned, not out-parameters, which may alias and are then stored and
-// reloaded at each step (a third of the loop's time, measured).
-struct TetShape {
-    bool ok = false;
-    double rr, cos_small, cos_large, vol6;
-    Vec3 odt;
-};
-
-TetShape tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-    TetShape s;
-    const Vec3 B = b - a, C = c - a, D = d - a;
-    const Vec3 n1 = cross(D, C), n2 = cross(B, D), n3 = cross(C, B);  // outward, faces opposite b, c, d
-    const double vol6 = -dot(B, n1);                                   // = det(B, C, D)
-    if (!(vol6 > 0)) return s;
-    const Vec3 n0 = cross(c - b, d - b);  // outward, the face opposite a
-    const double l0 = length(n0), l1 = length(n1), l2 = length(n2), l3 = length(n3);
-    const Vec3 N = n1 * dot(B, B) + n2 * dot(C, C) + n3 * dot(D, D);  // the circumcentre is a - N / (2 * vol6)
-    const double nN = length(N);
-    const Vec3* n[4] = {&n0, &n1, &n2, &n3};
-    const double inv[4] = {1 / l0, 1 / l1, 1 / l2, 1 / l3};
-    double hi = -INFINITY, lo = INFINITY;
-    for (int i = 0; i < 4; ++i)
-        for (int j = i + 1; j < 4; ++j) {
-            const double x = -dot(*n[i], *n[j]) * (inv[i] * inv[j]);  // the cosine at the edge the faces share
-            hi = std::max(hi, x), lo = std::min(lo, x);
-        }
-    s.ok = true;
-    s.rr = nN > 0 ? std::min(1.0, 6 * vol6 * vol6 / (nN * (l0 + l1 + l2 + l3))) : 0;
-    s.cos_small = hi, s.cos_large = lo, s.vol6 = vol6;
-    s.odt = a * vol6 - N * 0.5;
-    return s;
-}
+using detail::TetShape;
+using detail::tet_shape;
 
 // Vertex-to-tet incidence: the model's own index (tet ids ascending),
 // built already by the mesher's adjacency where repair changed nothing;
 // after a repair that wrote the model, built here on first use.
 using Stars = TetModel::Topology;
 
-// The shape of v's star with v at `at`; the outside count only with bounds.
-// With `odt`, also the star's ODT point: the volume-weighted mean of its
-// circumcentres (left unset if the star is not valid).
-StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec3& at, const Bounds* bounds,
-                     Vec3* odt = nullptr, double* volume = nullptr) {
+// The shape of v's star from its tets' shapes (`shape_of(t)`, t pointing
+// into the star); the outside count only with bounds. With `odt`, also the
+// star's ODT point: the volume-weighted mean of its circumcentres (left
+// unset if the star is not valid). With `was`, a try's star stops as not
+// valid at its first tet worse than one of was's extremes (or with more
+// tets outside): better_ratios and better_angles would refuse it anyway.
+template <class ShapeOf>
+StarShape star_shape(const Stars& stars, int32_t v, const Bounds* bounds, ShapeOf&& shape_of, Vec3* odt = nullptr,
+                     double* volume = nullptr, const StarShape* was = nullptr) {
     StarShape s;
     Vec3 sum{0, 0, 0};
     double sum_vol6 = 0;
     for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
-        Vec3 p[4];
-        for (int i = 0; i < 4; ++i) {
-            const int32_t x = m.tets[*t][i];
-            p[i] = x == v ? at : m.positions[x];
-        }
-        const TetShape k = tet_shape(p[0], p[1], p[2], p[3]);
+        const TetShape& k = shape_of(t);
         if (!k.ok) {
             s.valid = false;
             return s;
@@ -105,9 +69,23 @@ StarShape star_shape(const TetModel& m, const Stars& stars, int32_t v, const Vec
         if (large < s.cos_largest) s.cos_largest = large, s.worst[2] = t;
         s.sum_rr += rr;
         if (bounds) s.outside += small > bounds->cos_below || large < bounds->cos_above;
+        if (was && (rr < was->min_rr || small > was->cos_smallest || large < was->cos_largest || s.outside > was->outside)) {
+            s.valid = false;
+            return s;
+        }
     }
     if (odt && sum_vol6 > 0) *odt = sum / sum_vol6, *volume = sum_vol6 / 6;
     return s;
+}
+
+// Tet t's shape with v at `at` (v need not be one of its vertices).
+TetShape shape_with(const TetModel& m, int32_t t, int32_t v, const Vec3& at) {
+    Vec3 p[4];
+    for (int i = 0; i < 4; ++i) {
+        const int32_t x = m.tets[t][i];
+        p[i] = x == v ? at : m.positions[x];
+    }
+    return tet_shape(p[0], p[1], p[2], p[3]);
 }
 
 // True if v at `at` makes one of the tets holding `was`'s extremes worse
@@ -117,12 +95,7 @@ bool worsens_an_extreme(const TetModel& m, int32_t v, const Vec3& at, const Star
     for (int e = 0; e < 3; ++e) {
         if (!was.worst[e] || (e > 0 && was.worst[e] == was.worst[0]) || (e == 2 && was.worst[2] == was.worst[1]))
             continue;
-        Vec3 p[4];
-        for (int i = 0; i < 4; ++i) {
-            const int32_t x = m.tets[*was.worst[e]][i];
-            p[i] = x == v ? at : m.positions[x];
-        }
-        const TetShape k = tet_shape(p[0], p[1], p[2], p[3]);
+        const TetShape k = shape_with(m, *was.worst[e], v, at);
         if (!k.ok || k.rr < was.min_rr || k.cos_small > was.cos_smallest || k.cos_large < was.cos_largest) return true;
     }
     return false;
@@ -136,22 +109,32 @@ bool better_angles(const StarShape& now, const StarShape& was) {
 }
 
 // Tries the ODT position of v (full, half and quarter step); true if moved.
-// A star with a tet that is not positive stays as it is.
-bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds) {
+// A star with a tet that is not positive stays as it is. `shapes` holds
+// every star tet's shape as the model stands (tet_shape of its positions,
+// so the same values a fresh evaluation gives) and is kept so on a move;
+// `scratch` holds a try's shapes until it is accepted.
+bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds, std::vector<TetShape>& shapes,
+                   std::vector<TetShape>& scratch) {
     const Vec3 from = m.positions[v];
     Vec3 target;
     double volume = 0;
-    const StarShape was = star_shape(m, stars, v, from, &bounds, &target, &volume);
+    const StarShape was =
+        star_shape(stars, v, &bounds, [&](const int32_t* t) -> const TetShape& { return shapes[*t]; }, &target, &volume);
     if (!was.valid || !(volume > 0)) return false;
     // In a regular stretch of lattice (no cut next to it) the vertex is its
     // star's ODT point already, up to rounding: nothing to try.
     if (!(length(target - from) > 1e-6 * std::cbrt(volume))) return false;
+    const int32_t* first = stars.begin(v);
+    scratch.resize(static_cast<std::size_t>(stars.end(v) - first));
     for (double step : {1.0, 0.5, 0.25}) {
         const Vec3 p = from + (target - from) * step;
         if (worsens_an_extreme(m, v, p, was)) continue;
-        const StarShape now = star_shape(m, stars, v, p, &bounds);
+        const StarShape now = star_shape(stars, v, &bounds, [&](const int32_t* t) -> const TetShape& {
+            return scratch[t - first] = shape_with(m, *t, v, p);
+        }, nullptr, nullptr, &was);
         if (!better_ratios(now, was) || !better_angles(now, was)) continue;
         m.positions[v] = p;
+        for (const int32_t* t = first; t != stars.end(v); ++t) shapes[*t] = scratch[t - first];
         return true;
     }
     return false;
@@ -223,6 +206,21 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
         return false;
     };
     const Bounds bounds{std::cos(options.below_deg * M_PI / 180), std::cos(options.above_deg * M_PI / 180)};
+    // Each tet of a movable vertex's star measured once here, not once for
+    // every movable vertex of it at its first try (a third of the work,
+    // measured); a move writes its star's new shapes back. The vertices of
+    // a class share no tet, so no tet is written while another thread reads it.
+    std::vector<TetShape> shapes;
+    reserve_huge(shapes, m.tets.size());  // fresh pages fault slowly on the benchmark machines (huge_pages.h)
+    shapes.resize(m.tets.size());
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t t = r.begin(); t != r.end(); ++t) {
+            const Tet& T = m.tets[t];
+            if (movable[T[0]] || movable[T[1]] || movable[T[2]] || movable[T[3]])
+                shapes[t] = tet_shape(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
+        }
+    });
+    tbb::enumerable_thread_specific<std::vector<TetShape>> scratch;
     uint32_t step = 0;
     for (int s = 0; s < options.sweeps; ++s)
         for (const auto& cls : classes) {
@@ -230,11 +228,12 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
             st.moves += tbb::parallel_reduce(
                 tbb::blocked_range<std::size_t>(0, cls.size(), 256), std::size_t(0),
                 [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+                    std::vector<TetShape>& buf = scratch.local();
                     for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         const int32_t v = cls[i];
                         if (!worth_trying(v)) continue;
                         tried_at[v] = step;
-                        if (smooth_vertex(m, stars, v, bounds)) moved_at[v] = step, ++n;
+                        if (smooth_vertex(m, stars, v, bounds, shapes, buf)) moved_at[v] = step, ++n;
                     }
                     return n;
                 },

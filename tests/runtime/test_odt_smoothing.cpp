@@ -2,8 +2,9 @@
 // vertices on no interface move, the interfaces, the boundary, the tets and
 // every material's volume stay exactly as they were, no extreme of the
 // shape measures gets worse and the mean radius ratio rises; the result is
-// the same on one thread as on two; and a displaced centre vertex of a
-// symmetric star moves back towards the centre. Which vertices may move is
+// the same on one thread as on two; the moves are those the rule in
+// odt_smoothing.h defines, with every star measured afresh; and a
+// displaced centre vertex of a symmetric star moves back towards the centre. Which vertices may move is
 // worked out here from the faces, independently of the runtime.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -15,6 +16,7 @@
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_check.h"
 #include "runtime/odt_smoothing.h"
+#include "runtime/smoothing_tet_shape.h"
 #include "runtime/tet_quality.h"
 #include "tet_test_util.h"
 
@@ -103,6 +105,106 @@ TEST(OdtSmoothing, GivesTheSameModelOnOneThreadAsOnTwo) {
         ASSERT_EQ(one.positions[v].x, two.positions[v].x) << v;
         ASSERT_EQ(one.positions[v].y, two.positions[v].y) << v;
         ASSERT_EQ(one.positions[v].z, two.positions[v].z) << v;
+    }
+}
+
+// One sweep of the rule in odt_smoothing.h, written plainly: greedy colours
+// in vertex order, classes one after another, and every star measured
+// afresh from the current positions at every try, with no shortcut. It
+// shares only the per-tet measure with the runtime, which keeps its tets'
+// shapes between tries and stops a try at its first worse tet: those
+// shortcuts must not change a single decision.
+struct ReferenceSweep {
+    TetModel model;
+    std::size_t moves = 0;
+};
+
+ReferenceSweep reference_sweep(TetModel m, double below_deg = 12, double above_deg = 162) {
+    const int32_t nv = m.num_vertices();
+    std::vector<std::vector<int32_t>> star(static_cast<std::size_t>(nv));
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int32_t x : m.tets[t]) star[x].push_back(t);
+    const std::set<int32_t> fixed = interface_vertices(m);
+    std::vector<int> colour(static_cast<std::size_t>(nv), -1);
+    int classes = 0;
+    for (int32_t v = 0; v < nv; ++v) {
+        if (star[v].empty() || fixed.count(v)) continue;
+        std::set<int> taken;
+        for (int32_t t : star[v])
+            for (int32_t x : m.tets[t])
+                if (x != v && colour[x] >= 0) taken.insert(colour[x]);
+        int c = 0;
+        while (taken.count(c)) ++c;
+        colour[v] = c;
+        classes = std::max(classes, c + 1);
+    }
+    const double cos_below = std::cos(below_deg * M_PI / 180), cos_above = std::cos(above_deg * M_PI / 180);
+    struct Measure {
+        bool valid = true;
+        double cos_smallest = -INFINITY, cos_largest = INFINITY, min_rr = INFINITY, sum_rr = 0, vol6 = 0;
+        int outside = 0;
+        Vec3 odt{0, 0, 0};
+    };
+    auto measure = [&](int32_t v, const Vec3& at) {
+        Measure s;
+        Vec3 sum{0, 0, 0};
+        for (int32_t t : star[v]) {
+            Vec3 p[4];
+            for (int i = 0; i < 4; ++i) p[i] = m.tets[t][i] == v ? at : m.positions[m.tets[t][i]];
+            const detail::TetShape k = detail::tet_shape(p[0], p[1], p[2], p[3]);
+            if (!k.ok) {
+                s.valid = false;
+                return s;
+            }
+            s.vol6 += k.vol6;
+            sum = sum + k.odt;
+            s.min_rr = std::min(s.min_rr, k.rr);
+            s.cos_smallest = std::max(s.cos_smallest, k.cos_small);
+            s.cos_largest = std::min(s.cos_largest, k.cos_large);
+            s.sum_rr += k.rr;
+            s.outside += k.cos_small > cos_below || k.cos_large < cos_above;
+        }
+        if (s.vol6 > 0) s.odt = sum / s.vol6;
+        return s;
+    };
+    ReferenceSweep out;
+    for (int c = 0; c < classes; ++c)
+        for (int32_t v = 0; v < nv; ++v) {
+            if (colour[v] != c) continue;
+            const Vec3 from = m.positions[v];
+            const Measure was = measure(v, from);
+            const double volume = was.vol6 / 6;
+            if (!was.valid || !(volume > 0) || !(length(was.odt - from) > 1e-6 * std::cbrt(volume))) continue;
+            for (double step : {1.0, 0.5, 0.25}) {
+                const Vec3 p = from + (was.odt - from) * step;
+                const Measure now = measure(v, p);
+                if (now.valid && now.min_rr >= was.min_rr && now.sum_rr > was.sum_rr + 1e-12 * (1 + was.sum_rr) &&
+                    now.cos_smallest <= was.cos_smallest && now.cos_largest >= was.cos_largest &&
+                    now.outside <= was.outside) {
+                    m.positions[v] = p;
+                    ++out.moves;
+                    break;
+                }
+            }
+        }
+    out.model = std::move(m);
+    return out;
+}
+
+TEST(OdtSmoothing, MakesTheMovesItsRuleDefinesWithEveryStarMeasuredAfresh) {
+    for (int cells : {16, 20}) {
+        const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), quiet_lattice());
+        const ReferenceSweep ref = reference_sweep(lattice);
+        TetModel m = lattice;
+        const OdtSmoothingStats st = smooth_interior_vertices(m);
+        ASSERT_GT(ref.moves, 100u) << cells << " cells";
+        EXPECT_EQ(st.moves, ref.moves) << cells << " cells";
+        ASSERT_EQ(m.positions.size(), ref.model.positions.size());
+        std::size_t differ = 0;
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            differ += m.positions[v].x != ref.model.positions[v].x || m.positions[v].y != ref.model.positions[v].y ||
+                      m.positions[v].z != ref.model.positions[v].z;
+        EXPECT_EQ(differ, 0u) << cells << " cells";
     }
 }
 
