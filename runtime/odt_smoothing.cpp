@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "runtime/huge_pages.h"
@@ -113,7 +114,7 @@ bool better_angles(const StarShape& now, const StarShape& was) {
 // every star tet's shape as the model stands (tet_shape of its positions,
 // so the same values a fresh evaluation gives) and is kept so on a move;
 // `scratch` holds a try's shapes until it is accepted.
-bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds, std::vector<TetShape>& shapes,
+bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds, TetShape* shapes,
                    std::vector<TetShape>& scratch) {
     const Vec3 from = m.positions[v];
     Vec3 target;
@@ -210,14 +211,26 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
     // every movable vertex of it at its first try (a third of the work,
     // measured); a move writes its star's new shapes back. The vertices of
     // a class share no tet, so no tet is written while another thread reads it.
-    std::vector<TetShape> shapes;
-    reserve_huge(shapes, m.tets.size());  // fresh pages fault slowly on the benchmark machines (huge_pages.h)
-    shapes.resize(m.tets.size());
+    // Raw storage, advised and prefaulted (fresh pages fault slowly on the
+    // benchmark machines: huge_pages.h), then written once by the pass
+    // below: neither a vector's clearing nor a constructor loop first (each
+    // was a tenth of the smoothing, measured). TetShape is an aggregate, so
+    // operator new's storage holds its objects implicitly.
+    const std::size_t ntets = m.tets.size();
+    struct Release {
+        void operator()(TetShape* p) const { ::operator delete(p); }
+    };
+    const std::unique_ptr<TetShape, Release> store(static_cast<TetShape*>(::operator new(ntets * sizeof(TetShape))));
+    TetShape* const shapes = store.get();
+    advise_huge_pages(shapes, ntets * sizeof(TetShape));
+    prefault_pages(shapes, ntets * sizeof(TetShape));
     tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), [&](const tbb::blocked_range<int32_t>& r) {
         for (int32_t t = r.begin(); t != r.end(); ++t) {
             const Tet& T = m.tets[t];
             if (movable[T[0]] || movable[T[1]] || movable[T[2]] || movable[T[3]])
                 shapes[t] = tet_shape(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
+            else
+                shapes[t] = TetShape{};  // in no movable vertex's star: never read
         }
     });
     tbb::enumerable_thread_specific<std::vector<TetShape>> scratch;
