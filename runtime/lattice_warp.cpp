@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <numeric>
 #include <span>
@@ -175,18 +176,27 @@ private:
     int32_t now(int32_t x) const { return x >= 0 ? x : cur_[-2 - x]; }
 
     // Nearest crossings of every lattice vertex within alpha: the least
-    // (fraction, far end) per vertex, found per chunk and then merged (the
-    // least of the chunks' least), sorted by vertex: deterministic.
+    // (fraction, far end) per vertex, in vertex order. A least per vertex,
+    // so each vertex's is kept in a slot of its own, updated atomically in
+    // any order (the same candidates for any thread count), then read out
+    // in vertex order: linear, where sorting the crossings was a tenth of
+    // the warp (measured). A slot holds the complement of the key
+    // (fraction's bits, far end), 0 for none: fractions are not negative,
+    // so their bits order as they do.
     void find_candidates() {
-        std::vector<std::vector<Candidate>> local(chunks_.size());
-        auto less = [](const Candidate& x, const Candidate& y) {
-            if (x.v != y.v) return x.v < y.v;
-            if (x.t != y.t) return x.t < y.t;
-            return x.u < y.u;
+        const std::size_t nv = cls_.size();
+        std::vector<uint64_t> best;
+        reserve_huge(best, nv);
+        best.assign(nv, 0);
+        auto offer = [&](int32_t v, double t, int32_t u) {
+            const float f = static_cast<float>(t) + 0.0f;  // no -0
+            const uint64_t key = ~((static_cast<uint64_t>(std::bit_cast<uint32_t>(f)) << 32) | static_cast<uint32_t>(u));
+            std::atomic_ref<uint64_t> slot(best[static_cast<std::size_t>(v)]);
+            uint64_t cur = slot.load(std::memory_order_relaxed);
+            while (key > cur && !slot.compare_exchange_weak(cur, key, std::memory_order_relaxed)) {
+            }
         };
-        auto same_vertex = [](const Candidate& x, const Candidate& y) { return x.v == y.v; };
         tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t c) {
-            auto& out = local[c];
             for (const Tet& t : chunks_[c].tets) {
                 if (!crosses(t, cls_.data())) continue;
                 for (const auto& e : kTetEdges) {
@@ -196,24 +206,20 @@ private:
                     const bool sa = !la && slides(a), sb = !lb && slides(b);
                     if (!la && !lb && !sa && !sb) continue;
                     double ta = acc_.crossing(a, b);
-                    if ((la || (sa && acc_.keeps_other_levels(a, b, ta))) && ta < alpha_)
-                        out.push_back({a, static_cast<float>(ta), b});
-                    if ((lb || (sb && acc_.keeps_other_levels(b, a, 1 - ta))) && 1 - ta < alpha_)
-                        out.push_back({b, static_cast<float>(1 - ta), a});
+                    if ((la || (sa && acc_.keeps_other_levels(a, b, ta))) && ta < alpha_) offer(a, ta, b);
+                    if ((lb || (sb && acc_.keeps_other_levels(b, a, 1 - ta))) && 1 - ta < alpha_) offer(b, 1 - ta, a);
                 }
             }
-            std::sort(out.begin(), out.end(), less);
-            out.erase(std::unique(out.begin(), out.end(), same_vertex), out.end());
         });
         std::size_t total = 0;
-        for (const auto& l : local) total += l.size();
+        for (uint64_t x : best) total += x != 0;
         cands_.reserve(total);
-        for (auto& l : local) {
-            cands_.insert(cands_.end(), l.begin(), l.end());
-            std::vector<Candidate>().swap(l);
+        for (std::size_t v = 0; v < nv; ++v) {
+            if (!best[v]) continue;
+            const uint64_t key = ~best[v];
+            cands_.push_back({static_cast<int32_t>(v), std::bit_cast<float>(static_cast<uint32_t>(key >> 32)),
+                              static_cast<int32_t>(static_cast<uint32_t>(key))});
         }
-        std::sort(cands_.begin(), cands_.end(), less);
-        cands_.erase(std::unique(cands_.begin(), cands_.end(), same_vertex), cands_.end());
         st_.candidates = cands_.size();
     }
 

@@ -7,6 +7,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -166,16 +167,23 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
     if (options.measure_radius_ratio) st.mean_radius_ratio_before = mean_radius_ratio(m);
     const int32_t nv = m.num_vertices();
     // Vertices on a face between two materials or on the boundary stay.
+    // Two passes over the tets in parallel, each storing one value only
+    // (relaxed atomic stores: the same flags in any order).
     std::vector<char> movable(static_cast<std::size_t>(nv), 0);
-    for (const Tet& t : m.tets)
-        for (int32_t x : t) movable[x] = 1;
-    for (int32_t t = 0; t < m.num_tets(); ++t)
-        for (int f = 0; f < 4; ++f) {
-            const int32_t n = m.neighbors[t][f];
-            if (n != kNoNeighbor && m.tet_material[n] == m.tet_material[t]) continue;
-            for (int i = 0; i < 4; ++i)
-                if (i != f) movable[m.tets[t][i]] = 0;
-        }
+    const tbb::blocked_range<int32_t> all_tets(0, m.num_tets(), 8192);
+    tbb::parallel_for(all_tets, [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t t = r.begin(); t != r.end(); ++t)
+            for (int32_t x : m.tets[t]) std::atomic_ref<char>(movable[x]).store(1, std::memory_order_relaxed);
+    });
+    tbb::parallel_for(all_tets, [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t t = r.begin(); t != r.end(); ++t)
+            for (int f = 0; f < 4; ++f) {
+                const int32_t n = m.neighbors[t][f];
+                if (n != kNoNeighbor && m.tet_material[n] == m.tet_material[t]) continue;
+                for (int i = 0; i < 4; ++i)
+                    if (i != f) std::atomic_ref<char>(movable[m.tets[t][i]]).store(0, std::memory_order_relaxed);
+            }
+    });
     const Stars& stars = m.topology();
     // Greedy colouring: a vertex takes the smallest class none of the
     // movable vertices sharing a tet with it has taken yet.
