@@ -60,6 +60,7 @@
 #include "runtime/odt_smoothing.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
+#include "bench/bench_timing.h"
 
 namespace {
 using namespace strata;
@@ -214,6 +215,7 @@ std::pair<double, double> fit(const std::vector<double>& x, const std::vector<do
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     const int cells = argc > 1 ? std::atoi(argv[1]) : 96;
     const std::vector<double> ucells = parse(argc > 2 ? argv[2] : "32,40,48,56,64,72");
     const std::vector<double> levels = parse(argc > 3 ? argv[3] : "3,4,5");

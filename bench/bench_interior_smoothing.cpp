@@ -46,6 +46,7 @@ Shape shape(const TetModel& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     const std::string arm = "/work/shared/data/meshes/armadillo.obj";
     std::stringstream rows(argc > 1 ? argv[1]
                                     : "spheres:30,spheres:40,armadillo:36,armadillo:48,armadillo:64,armadillo:144:0.2");

@@ -31,6 +31,7 @@
 
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_check.h"
+#include "bench/bench_timing.h"
 
 // CGAL's concurrent containers allocate through tbb::scalable_allocator;
 // bench targets do not link libtbbmalloc, so route it to malloc.
@@ -198,6 +199,7 @@ void print(const char* name, const Result& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     int cells = argc > 1 ? std::atoi(argv[1]) : 78;
     double cgal_size = argc > 2 ? std::atof(argv[2]) : 0.028;
     std::printf("three nested spheres, %d threads; lattice %d^3 cells, CGAL cell size %g\n",

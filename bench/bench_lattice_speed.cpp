@@ -122,6 +122,7 @@ void run(const std::string& name, const Scene& scene, int cells, int runs, const
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
     std::vector<int> cells;
     for (int i = 2; i < argc; ++i) cells.push_back(std::atoi(argv[i]));

@@ -68,6 +68,7 @@
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
 #include "runtime/tetgen_mesher.h"
+#include "bench/bench_timing.h"
 
 // CGAL's concurrent containers allocate through tbb::scalable_allocator;
 // bench targets do not link libtbbmalloc, so route it to malloc.
@@ -485,6 +486,7 @@ std::function<int(const Vec3&)> sampled_label(const Grid& g, const SampledVolume
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     const int cells = argc > 1 ? std::atoi(argv[1]) : 40;
     const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 48;
     std::printf("(%d threads: TetGen and improve_mesh sequential, lattice and CGAL Mesh_3 parallel; * = the CGAL run "

@@ -51,6 +51,7 @@
 #include "runtime/model_io.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
+#include "bench/bench_timing.h"
 
 namespace {
 
@@ -284,6 +285,7 @@ void run_saved(const std::string& path) {
 }
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     if (argc > 1 && std::string(argv[1]).find(".vtu") != std::string::npos) {
         header();
         for (int i = 1; i < argc; ++i) run_saved(argv[i]);

@@ -30,6 +30,7 @@
 #include "runtime/model_check.h"
 #include "runtime/sampled_scene.h"
 #include "runtime/tet_quality.h"
+#include "bench/bench_timing.h"
 
 namespace {
 using namespace strata;
@@ -119,6 +120,7 @@ void run(const char* name, const SampledScene& ss, const MaterialTable& mt, cons
 }  // namespace
 
 int main(int argc, char** argv) {
+    strata::bench::allocate_as_strata_run();
     const int cells = argc > 1 ? std::atoi(argv[1]) : 64;
     const int arm_cells = argc > 2 ? std::atoi(argv[2]) : 96;
     std::vector<double> alphas;

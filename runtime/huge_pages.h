@@ -23,6 +23,15 @@ void advise_huge_pages(const void* data, std::size_t bytes);
 // else unchanged), split over the worker threads if large. Best effort.
 void prefault_pages(void* data, std::size_t bytes);
 
+// Keeps the memory the process frees for its own later allocations instead
+// of handing each large block back to the system at once (glibc: the mmap
+// and trim thresholds raised to 1 GB; elsewhere a no-op). For the command
+// line tool and the benchmarks, whose stages each allocate and free large
+// arrays: a block reused is not faulted in again (see above; a single
+// `strata run` of the spheres at 30 cells takes about 6 % less time). The
+// peak the process holds is about the peak it uses.
+void keep_freed_memory();
+
 // Room for n elements, advised (growth room: not prefaulted).
 template <class T, class A>
 void reserve_room(std::vector<T, A>& v, std::size_t n) {

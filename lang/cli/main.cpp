@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "lang/cli/cli.h"
+#include "runtime/huge_pages.h"
 
 int main(int argc, char** argv) {
+    strata::keep_freed_memory();  // runtime/huge_pages.h: a reused block is not faulted in again
     // Nothing may escape as a crash: an unexpected exception is an internal error.
     try {
         int code = strata::cli::run_command_line(argc, argv, std::cout, std::cerr);
