@@ -6,13 +6,14 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
-#include <set>
 #include <utility>
 
 #include "runtime/dihedral_score.h"
@@ -102,11 +103,19 @@ namespace {
 // The Euler characteristic of every material's boundary and of every
 // interface: what the ladder's rungs must keep.
 std::map<std::pair<int, int>, long> topology_signature(const TetModel& m) {
+    // V - E + F; the edges counted by sorting their keys (a std::set of
+    // them was 8 % of a 2 M-tet `strata run`, measured)
     auto euler = [](const SurfaceMesh& s) {
-        std::set<std::pair<int32_t, int32_t>> edges;
+        std::vector<uint64_t> edges;
+        edges.reserve(3 * s.triangles.size());
         for (const auto& t : s.triangles)
-            for (int e = 0; e < 3; ++e) edges.insert(std::minmax(t[e], t[(e + 1) % 3]));
-        return static_cast<long>(s.positions.size()) - static_cast<long>(edges.size()) +
+            for (int e = 0; e < 3; ++e) {
+                const auto [a, b] = std::minmax(t[e], t[(e + 1) % 3]);
+                edges.push_back((static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b));
+            }
+        tbb::parallel_sort(edges.begin(), edges.end());
+        const auto unique_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
+        return static_cast<long>(s.positions.size()) - static_cast<long>(unique_edges) +
                static_cast<long>(s.triangles.size());
     };
     std::map<std::pair<int, int>, long> r;
@@ -189,7 +198,7 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
     return best;
 }
 
-DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options) {
+DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options, bool stop_at_bad) {
     DihedralScore score;
     score.below_deg = options.repair_below_dihedral_deg;
     score.above_deg = options.repair_above_dihedral_deg;
@@ -207,9 +216,12 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
         double cmin = INFINITY, cmax = -INFINITY;  // of the largest and of the smallest angle
     };
     // parallel, and order-free (a count, a min and a max): deterministic
+    // (stopping early, only whether some tet is bad is)
+    std::atomic<bool> found{false};
     const Acc acc = tbb::parallel_reduce(
         tbb::blocked_range<int32_t>(0, model.num_tets(), 4096), Acc{},
         [&](const tbb::blocked_range<int32_t>& r, Acc a) {
+            if (stop_at_bad && found.load(std::memory_order_relaxed)) return a;
             for (int32_t t = r.begin(); t != r.end(); ++t) {
                 const Tet& k = model.tets[t];
                 const Vec3 &p0 = model.positions[k[0]], &p1 = model.positions[k[1]], &p2 = model.positions[k[2]],
@@ -227,6 +239,7 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
                 a.cmin = std::min(a.cmin, cmin);
                 a.cmax = std::max(a.cmax, cmax);
             }
+            if (stop_at_bad && a.bad) found.store(true, std::memory_order_relaxed);
             return a;
         },
         [](Acc a, const Acc& b) {
@@ -237,7 +250,7 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
         });
     DihedralScan s;
     s.bad = acc.bad;
-    if (model.tets.empty()) return s;
+    if (model.tets.empty() || (stop_at_bad && s.bad)) return s;
     s.min_deg = degrees(acc.cmax), s.max_deg = degrees(acc.cmin);
     s.min_score = score.from_extremes(s.min_deg, s.max_deg);
     return s;

@@ -253,12 +253,16 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
 // tet that is not positively oriented) and the model's extreme dihedral
 // angles, in one parallel pass: bad == 0 means repair would leave the model
 // as it is. (repair_mesh starts with it, and measures what it left by it.)
+// With `stop_at_bad`, the pass ends early once some bad tet is found: then
+// only bad > 0 is meaningful (a partial count, the extremes unset); with
+// none bad, the result is the full one. (Repair's first look: on a large
+// model with bad tets, the whole pass was a tenth of each repair.)
 struct DihedralScan {
     std::size_t bad = 0;
     double min_score = INFINITY;  // the smallest dihedral score (runtime/dihedral_score.h)
     double min_deg = INFINITY, max_deg = -INFINITY;
 };
-DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options);
+DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options, bool stop_at_bad = false);
 
 // Improves (or, with repair_below_dihedral_deg > 0, repairs) `model` in
 // place; its neighbours and boundary are rebuilt. A repair that changes

@@ -100,7 +100,7 @@ ImproveStats repair_mesh(TetModel& model, const ImproveOptions& options) {
     // Nothing to repair: a parallel scan instead of the setup (scores,
     // interface reference, volumes), which cost 30 ms on 193 k tets for
     // nothing (the nested spheres at 30 cells have no bad tet as cut).
-    if (const DihedralScan scan = scan_dihedrals(model, options); scan.bad == 0) {
+    if (const DihedralScan scan = scan_dihedrals(model, options, /*stop_at_bad=*/true); scan.bad == 0) {
         st.min_dihedral_before = st.min_dihedral_after = scan.min_deg;
         st.max_dihedral_before = st.max_dihedral_after = scan.max_deg;
         st.seconds = seconds_since(start);

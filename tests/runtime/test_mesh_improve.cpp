@@ -433,6 +433,15 @@ TEST(SliverRepair, TheDihedralScanCountsWhatRepairWouldWorkOn) {
     inv.tets = {{0, 2, 1, 3}};
     inv.tet_material = {0};
     EXPECT_EQ(scan_dihedrals(inv, o).bad, 1u);
+    // stopping at the first bad tet: some bad found on the lattice with
+    // bad tets, and on the clean model the same full result as without
+    EXPECT_GT(scan_dihedrals(lattice, o, /*stop_at_bad=*/true).bad, 0u);
+    EXPECT_EQ(scan_dihedrals(inv, o, true).bad, 1u);
+    const DihedralScan full = scan_dihedrals(good, o), stopping = scan_dihedrals(good, o, true);
+    EXPECT_EQ(stopping.bad, 0u);
+    EXPECT_EQ(stopping.min_deg, full.min_deg);
+    EXPECT_EQ(stopping.max_deg, full.max_deg);
+    EXPECT_EQ(stopping.min_score, full.min_score);
 }
 
 TEST(SliverRepair, RefusesInvertedTetsWithoutTouchingTheModel) {
