@@ -219,11 +219,11 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
     // every movable vertex of it at its first try (a third of the work,
     // measured); a move writes its star's new shapes back. The vertices of
     // a class share no tet, so no tet is written while another thread reads it.
-    // Raw storage, advised and prefaulted (fresh pages fault slowly on the
-    // benchmark machines: huge_pages.h), then written once by the pass
-    // below: neither a vector's clearing nor a constructor loop first (each
-    // was a tenth of the smoothing, measured). TetShape is an aggregate, so
-    // operator new's storage holds its objects implicitly.
+    // The shapes in raw storage, advised and prefaulted (fresh pages fault
+    // slowly on the benchmark machines: huge_pages.h) and written once by
+    // the pass below: clearing a vector first cost a tenth of the smoothing,
+    // a constructor loop over fresh pages doubled it (measured). TetShape is
+    // an aggregate, so operator new's storage holds its objects implicitly.
     const std::size_t ntets = m.tets.size();
     struct Release {
         void operator()(TetShape* p) const { ::operator delete(p); }
