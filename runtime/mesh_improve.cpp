@@ -142,11 +142,11 @@ void add_second_pass(ImproveStats& first, const ImproveStats& second, double tol
     first.second_pass_tolerance = tolerance;
 }
 
-}  // namespace
-
-ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
-    const bool ladder = max_tolerance > options.interface_tolerance;
-    const TetModel original = ladder ? model : TetModel{};
+// The ladder on `model` in place; `original` (the model as it was, for the
+// rungs to start from) is needed only where there are rungs.
+ImproveStats run_ladder(const TetModel* original, TetModel& model, const ImproveOptions& options, double max_tolerance) {
+    const auto start = std::chrono::steady_clock::now();
+    const bool ladder = original && max_tolerance > options.interface_tolerance;
     // the compass search is for the rungs and the second pass, the edge
     // split for the second pass (see ImproveOptions)
     ImproveOptions first = options;
@@ -154,7 +154,12 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
     first.repair_edge_split = false;
     ImproveStats best = improve_mesh(model, first);
     best.final_interface_tolerance = options.interface_tolerance;
-    if (best.bad_after == 0) return best;
+    // seconds: the whole ladder's, rungs not kept included
+    auto done = [&] {
+        best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return best;
+    };
+    if (best.bad_after == 0) return done();
     // A rung is kept only with the first repair's topology: a guard (with
     // more room, relabelling once pinched a foil 0.24 h thick to a point,
     // before tet_relabel.cpp kept boundaries manifold).
@@ -165,7 +170,7 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
             if (t > options.interface_tolerance && t < max_tolerance) rungs.push_back(t);
         rungs.push_back(max_tolerance);
         for (double t : rungs) {
-            TetModel trial = original;
+            TetModel trial = *original;
             ImproveOptions o = options;
             o.interface_tolerance = t;
             o.max_interface_tolerance = std::max(options.max_interface_tolerance, t);
@@ -177,7 +182,7 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
             if (!better || topology_signature(trial) != topology) continue;
             best = st;
             model = std::move(trial);
-            if (best.bad_after == 0) return best;
+            if (best.bad_after == 0) return done();
         }
     }
     // The second pass, for the last few bad tets only: where many are left
@@ -195,7 +200,21 @@ ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions&
             model = std::move(trial);
         }
     }
-    return best;
+    return done();
+}
+
+}  // namespace
+
+ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance) {
+    if (!(max_tolerance > options.interface_tolerance)) return run_ladder(nullptr, model, options, max_tolerance);
+    const TetModel original = model;
+    return run_ladder(&original, model, options, max_tolerance);
+}
+
+ImproveStats repair_with_tolerance_ladder(const TetModel& input, TetModel& out, const ImproveOptions& options,
+                                          double max_tolerance) {
+    out = input;
+    return run_ladder(&input, out, options, max_tolerance);
 }
 
 DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options, bool stop_at_bad) {

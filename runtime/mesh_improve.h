@@ -245,8 +245,14 @@ double coarsened_repair_tolerance(double min_accuracy, double h);
 // (ImproveOptions::repair_second_pass_tolerance). The stats are the kept
 // repair's, with the second pass's counts added (bad_before stays the
 // first's); final_interface_tolerance is the kept rung's tolerance and
-// second_pass_tolerance the second pass's, if kept.
+// second_pass_tolerance the second pass's, if kept; seconds is the whole
+// ladder's, the rungs not kept included.
 ImproveStats repair_with_tolerance_ladder(TetModel& model, const ImproveOptions& options, double max_tolerance);
+// The same into `out`, leaving `input` as it was: for a caller that keeps
+// the unrepaired model anyway (`strata run`, to fall back on), the rungs
+// start from it instead of from a copy of their own.
+ImproveStats repair_with_tolerance_ladder(const TetModel& input, TetModel& out, const ImproveOptions& options,
+                                          double max_tolerance);
 
 // The tets repair works on (a dihedral angle outside [repair_below_dihedral_deg,
 // repair_above_dihedral_deg], as repair's own score counts them, and any

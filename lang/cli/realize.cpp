@@ -338,9 +338,9 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         bool conforming = true;
         TetModel repaired;
         if (scan.bad > 0) {
-            repaired = model;
+            // into `repaired`: the rungs start from `model`, kept to fall back on
             stats = guarded(node.range, [&] {
-                return repair_with_tolerance_ladder(repaired, o, coarsened_repair_tolerance(min_accuracy, h));
+                return repair_with_tolerance_ladder(model, repaired, o, coarsened_repair_tolerance(min_accuracy, h));
             });
             conforming = check_model(repaired).conforming();
         }

@@ -737,6 +737,18 @@ TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
         EXPECT_EQ(topology(m), topology(lattice));
         const auto v0 = material_volumes(lattice), v1 = material_volumes(m);
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(v1[k] / v0[k], 1.0, 2 * o.volume_tolerance) << "material " << k;
+        // the form that repairs into a second model: the same result, and
+        // the input as it was
+        const TetModel input = lattice;
+        TetModel out;
+        const ImproveStats cs = repair_with_tolerance_ladder(input, out, o, 0.3);
+        EXPECT_EQ(out.tets, m.tets);
+        EXPECT_EQ(out.positions, m.positions);
+        EXPECT_EQ(out.tet_material, m.tet_material);
+        EXPECT_EQ(cs.bad_after, st.bad_after);
+        EXPECT_EQ(cs.second_pass_tolerance, st.second_pass_tolerance);
+        EXPECT_EQ(input.tets, lattice.tets);
+        EXPECT_EQ(input.positions, lattice.positions);
     }
     EXPECT_GE(second_passes, 1);  // the case this tests arose
     EXPECT_GT(plain_splits, 0u);  // and splits would have been made
