@@ -27,9 +27,11 @@ void prefault_pages(void* data, std::size_t bytes);
 // of handing each large block back to the system at once (glibc: the mmap
 // and trim thresholds raised to 1 GB; elsewhere a no-op). For the command
 // line tool and the benchmarks, whose stages each allocate and free large
-// arrays: a block reused is not faulted in again (see above; a single
-// `strata run` of the spheres at 30 cells takes about 6 % less time). The
-// peak the process holds is about the peak it uses.
+// arrays: a block reused is not faulted in again (see above; measured, a
+// `strata run` of the demo takes 9 % less time, one run of the spheres'
+// pipeline at 30 cells in a fresh process 6 % less). The process then holds
+// about the peak it used, plus what fragmentation adds (14 % more peak
+// memory on the demo).
 void keep_freed_memory();
 
 // Room for n elements, advised (growth room: not prefaulted).
