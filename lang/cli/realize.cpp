@@ -333,7 +333,8 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.progress = options_.verbosity > 0;
         // Nothing bad (the warped lattice often leaves nothing): no copy,
         // no repair, no check; the model is what repair would leave.
-        const DihedralScan scan = scan_dihedrals(model, o);
+        // (only whether any tet is bad is read: the scan stops at the first)
+        const DihedralScan scan = scan_dihedrals(model, o, /*stop_at_bad=*/true);
         ImproveStats stats;
         bool conforming = true;
         TetModel repaired;
