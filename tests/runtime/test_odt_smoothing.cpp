@@ -37,12 +37,6 @@ std::set<int32_t> interface_vertices(const TetModel& m) {
     return out;
 }
 
-std::vector<double> material_volumes(const TetModel& m) {
-    std::vector<double> v(static_cast<std::size_t>(m.materials.size()), 0.0);
-    for (int32_t t = 0; t < m.num_tets(); ++t) v[m.tet_material[t]] += m.tet_volume(t);
-    return v;
-}
-
 TEST(OdtSmoothing, MovesOnlyVerticesOnNoInterfaceAndNeverWorsensTheExtremes) {
     const TetModel before = mesh_lattice(nested_layers(20), table({"crust", "mantle", "core"}), quiet_lattice());
     TetModel m = before;
