@@ -24,6 +24,8 @@
 // model sampled finer with `accuracy` coarsens everywhere else.
 //
 // BENCH_WARP=x: LatticeOptions::warp for every row (default 0.3).
+// BENCH_NO_FIT=1: every row without LatticeOptions::fit_interfaces (the
+// interfaces as cut, as before session 14).
 // BENCH_LATTICE=bisection|octree: the adaptive rows' background lattice
 // (LatticeOptions::adaptive_lattice; default auto: the octree where
 // `accuracy` coarsens interfaces); both: every adaptive row on each, in
@@ -117,6 +119,7 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     so.resolution = cells;
     if (lo.adaptive) so.tets_per_cell = 0, lo.max_memory = so.max_memory;  // as `strata run` does
     if (const char* w = std::getenv("BENCH_WARP")) lo.warp = std::atof(w);
+    if (std::getenv("BENCH_NO_FIT")) lo.fit_interfaces = false;  // the interfaces as cut
     if (const char* l = std::getenv("BENCH_LATTICE"); l && lo.adaptive_lattice == AdaptiveLattice::Auto) {
         const std::string k = l;
         lo.adaptive_lattice = k == "octree" ? AdaptiveLattice::Octree : k == "bisection" ? AdaptiveLattice::Bisection : AdaptiveLattice::Auto;

@@ -11,6 +11,7 @@
 // model's and the smoothed model's min / max dihedral, min / mean radius
 // ratio and tets outside 12..162 degrees; the moves; the smoothing's
 // seconds and their ratio to the sampling + meshing + repair before it.
+// BENCH_NO_FIT=1: meshed without LatticeOptions::fit_interfaces.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
         so.resolution = cells;
         LatticeOptions lo;
         lo.progress = false;
+        if (std::getenv("BENCH_NO_FIT")) lo.fit_interfaces = false;  // the interfaces as cut
         if (acc > 0) lo.adaptive = true, so.tets_per_cell = 0, lo.max_memory = so.max_memory;
         const SampledScene ss = sample_scene(scene, so);
         if (acc > 0) lo.adaptive_accuracy = acc * ss.grid.h;

@@ -40,7 +40,8 @@
 // each, interleaved, for best and median rates (repeat_rates); experiments:
 // BENCH_CGAL_RE / BENCH_CGAL_FA override CGAL's radius-edge
 // bound and facet angle, BENCH_CGAL_EXACT=1 gives CGAL the exact mesh
-// distance instead of the samples (armadillo; far slower).
+// distance instead of the samples (armadillo; far slower); BENCH_NO_FIT=1
+// meshes without LatticeOptions::fit_interfaces (the interfaces as cut).
 #define CGAL_LINKED_WITH_TBB 1
 #define CGAL_CONCURRENT_MESH_3 1
 #include "bench/cgal_labeled_mesh.h"
@@ -504,6 +505,7 @@ int main(int argc, char** argv) {
         SampledScene ss = sample_scene(scene, so);
         LatticeOptions lo;
         lo.progress = false;
+        if (std::getenv("BENCH_NO_FIT")) lo.fit_interfaces = false;  // the interfaces as cut
         TetModel lattice = mesh_lattice(ss, scene.materials, lo);
         const double secs = seconds_since(t0), h = ss.grid.h;
         const double want[3] = {4.0 / 3 * M_PI * (1 - 0.512), 4.0 / 3 * M_PI * (0.512 - 0.125), 4.0 / 3 * M_PI * 0.125};
@@ -540,6 +542,7 @@ int main(int argc, char** argv) {
         const double sample_seconds = seconds_since(t0);
         LatticeOptions lo;
         lo.progress = false;
+        if (std::getenv("BENCH_NO_FIT")) lo.fit_interfaces = false;  // the interfaces as cut
         TetModel lattice = mesh_lattice(ss, scene.materials, lo);
         const double h = ss.grid.h, skin = arm_model.skin;
         std::fprintf(stderr, "armadillo: %d cells, h = %.4f, skin %.4f\n", arm_cells, h, skin);

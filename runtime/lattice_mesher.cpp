@@ -32,6 +32,7 @@
 #include "runtime/graded_lattice.h"
 #include "runtime/huge_arena.h"
 #include "runtime/huge_pages.h"
+#include "runtime/interface_fit.h"
 #include "runtime/lattice_warp.h"
 #include "runtime/octree_bcc_lattice.h"
 #include "runtime/procedural_features.h"
@@ -210,6 +211,13 @@ private:
     void assign_tags();
     void procedural_group(int tag);
     TetModel assemble();
+    // The fit of the interface vertices to their levels (interface_fit.h):
+    // level_of_[v] for the model's vertices, set by assemble(); fit_levels_
+    // lists the (volume, level) pairs it indexes.
+    void fit_interfaces(TetModel& model);
+    double level_residual(int32_t level, const Vec3& p, Vec3* gradient) const;
+    std::vector<int32_t> level_of_;
+    std::vector<std::pair<int, double>> fit_levels_;
 
     // Adds the crossing vertices of `keys`, positions/values by `make`.
     // Position and every volume's value at a + t (b - a): exact for the
@@ -1161,6 +1169,28 @@ TetModel Mesher::assemble() {
     tbb::parallel_for(std::size_t(0), ntets, [&](std::size_t t) {
         for (auto& v : model.tets[t]) v = remap[v];
     });
+    if (opt_.fit_interfaces) {
+        // Every vertex a cut or a warp put on a level holds that level's
+        // value exactly (append_on_edge, warp_level); one on two levels is
+        // on a junction, and stays.
+        std::vector<int> first_level(nvol_ + 1, 0);
+        for (int w = 0; w < nvol_; ++w) {
+            first_level[w + 1] = first_level[w] + static_cast<int>(vols_[w].levels.size());
+            for (double L : vols_[w].levels) fit_levels_.push_back({w, L});
+        }
+        level_of_.assign(static_cast<std::size_t>(n), -1);
+        tbb::parallel_for(int32_t(0), nv, [&](int32_t v) {
+            if (remap[v] < 0) return;
+            int32_t found = -1, count = 0;
+            for (int w = 0; w < nvol_; ++w) {
+                const double x = value(v, w);
+                const auto& lv = vols_[w].levels;
+                const auto it = std::lower_bound(lv.begin(), lv.end(), x);
+                if (it != lv.end() && *it == x) found = first_level[w] + static_cast<int32_t>(it - lv.begin()), ++count;
+            }
+            if (count == 1) level_of_[remap[v]] = found;
+        });
+    }
     std::vector<int32_t>().swap(remap);
     std::vector<Vec3>().swap(npos_);
     std::vector<double>().swap(nval_);
@@ -1170,6 +1200,61 @@ TetModel Mesher::assemble() {
     model.rebuild_adjacency();
     model.set_default_colors();
     return model;
+}
+
+// Volume w's field minus the level at p: the tricubic interpolant of the
+// 4x4x4 samples around (the cubic through four points per axis, as the BCC
+// centres' values), with its gradient. NaN within a cell of the lattice's
+// boundary and where the stencil holds a sample clamped from a sampler's far
+// field (where the cubic would overshoot wildly).
+double Mesher::level_residual(int32_t level, const Vec3& p, Vec3* gradient) const {
+    const auto [w, L] = fit_levels_[static_cast<std::size_t>(level)];
+    const VolumeInfo& vi = vols_[w];
+    const Vec3 q = (p - g_.origin) / g_.h;
+    const int n[3] = {g_.nx, g_.ny, g_.nz};
+    int b[3];
+    double wt[3][4], dw[3][4];
+    for (int a = 0; a < 3; ++a) {
+        const double f = std::floor(q[a]);
+        if (!(f >= 1 && f <= n[a] - 3)) return NAN;
+        b[a] = static_cast<int>(f);
+        const double t = q[a] - f;
+        wt[a][0] = -t * (t - 1) * (t - 2) / 6, wt[a][1] = (t + 1) * (t - 1) * (t - 2) / 2;
+        wt[a][2] = -(t + 1) * t * (t - 2) / 2, wt[a][3] = (t + 1) * t * (t - 1) / 6;
+        if (gradient) {
+            dw[a][0] = -(3 * t * t - 6 * t + 2) / 6, dw[a][1] = (3 * t * t - 4 * t - 1) / 2;
+            dw[a][2] = -(3 * t * t - 2 * t - 2) / 2, dw[a][3] = (3 * t * t - 1) / 6;
+        }
+    }
+    double v = 0, gx = 0, gy = 0, gz = 0;
+    for (int k = 0; k < 4; ++k) {
+        double vk = 0, xk = 0, yk = 0;
+        for (int j = 0; j < 4; ++j) {
+            const std::size_t at = g_.index(b[0] - 1, b[1] - 1 + j, b[2] - 1 + k);
+            const float* s = vi.samples + at;
+            if (!vi.clamped.empty())
+                for (int i = 0; i < 4; ++i)
+                    if (!(s[i] == vi.sv->values[at + i])) return NAN;
+            const double r = wt[0][0] * s[0] + wt[0][1] * s[1] + wt[0][2] * s[2] + wt[0][3] * s[3];
+            vk += wt[1][j] * r;
+            if (gradient) {
+                yk += dw[1][j] * r;
+                xk += wt[1][j] * (dw[0][0] * s[0] + dw[0][1] * s[1] + dw[0][2] * s[2] + dw[0][3] * s[3]);
+            }
+        }
+        v += wt[2][k] * vk;
+        if (gradient) gz += dw[2][k] * vk, gy += wt[2][k] * yk, gx += wt[2][k] * xk;
+    }
+    if (gradient) *gradient = Vec3{gx, gy, gz} / g_.h;
+    return v - L;
+}
+
+void Mesher::fit_interfaces(TetModel& model) {
+    const InterfaceFitStats fs = fit_interface_vertices(
+        model, level_of_, [this](int32_t level, const Vec3& p, Vec3* g) { return level_residual(level, p, g); });
+    st_.interface_fit_candidates = fs.candidates;
+    st_.interface_fit_moved = fs.moved;
+    std::vector<int32_t>().swap(level_of_);
 }
 
 TetModel Mesher::run(LatticeStats* stats) {
@@ -1217,6 +1302,7 @@ TetModel Mesher::run(LatticeStats* stats) {
     std::vector<int8_t>().swap(cls_);
     TetModel model = assemble();
     model.lattice_spacing = g_.h;
+    if (opt_.fit_interfaces) fit_interfaces(model);
     progress_.reset();
     st_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats) *stats = st_;

@@ -105,6 +105,15 @@ struct LatticeOptions {
     // Don't cut at a volume's levels where a higher-priority volume already
     // claims every tet around (the result is conforming either way).
     bool skip_claimed = true;
+    // Move the vertices that lie on one level and one interface off it, by
+    // the least-squares amount that puts their triangles across the level
+    // set instead of under it (runtime/interface_fit.h). On the nested
+    // spheres at 30 cells: volume error 0.50 % -> 0.08 %, interface
+    // distance -40 % (max) and -54 % (RMS); on the layered armadillo -4 % /
+    // -11 % at 36 cells (its largest errors sit at features thinner than the
+    // lattice), -10 % / -15 % adaptive at 144 cells (bench/bench_adaptive.cpp).
+    // false: every interface vertex on its level (interpolating interfaces).
+    bool fit_interfaces = true;
     // Bisection steps locating procedural material boundaries on edges.
     int bisection_steps = 20;
     // Procedural crossings are kept at least this fraction of an edge from
@@ -132,6 +141,7 @@ struct LatticeStats {
     std::size_t warp_refused_pinch = 0, warp_refused_inversion = 0, warp_refused_incomplete = 0;
     std::size_t warp_refused_other_level = 0;
     std::size_t peak_tets = 0;        // before dropping air
+    std::size_t interface_fit_candidates = 0, interface_fit_moved = 0;  // fit_interfaces: vertices fitted / moved
     // Adaptive: the smallest accuracy (field units) any level or material
     // is held to; 0 when some interface stays at the lattice spacing
     // (accuracy 0), and on the uniform lattices. > 0: every interface may

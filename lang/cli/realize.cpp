@@ -453,7 +453,9 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
                         std::to_string(stats.warp_refused_pinch) + " would pinch the cut, " +
                         std::to_string(stats.warp_refused_inversion) + " would invert a tet, " +
                         std::to_string(stats.warp_refused_other_level) + " would cross another level, " +
-                        std::to_string(stats.warp_refused_incomplete) + " at the lattice's edge");
+                        std::to_string(stats.warp_refused_incomplete) + " at the lattice's edge; " +
+                        std::to_string(stats.interface_fit_moved) + " of " + std::to_string(stats.interface_fit_candidates) +
+                        " interface vertices fitted to their level sets");
         if (model.num_tets() == 0)
             strata::warn(name + ": the model has no tetrahedra (no layer gives any material inside the lattice)");
     }

@@ -90,14 +90,21 @@ TEST(LatticeMesher, NestedLayersConformAndMatchAnalyticVolumes) {
 }
 
 TEST(LatticeMesher, VolumesWithinHalfPercentAndConvergeQuadratically) {
+    // The interfaces as cut converge as h^2; fitted to their levels
+    // (the default, interface_fit.h) they are closer still at each step.
     const double want[3] = {ball_volume(1) - ball_volume(0.8), ball_volume(0.8) - ball_volume(0.5), ball_volume(0.5)};
     const int res[3] = {16, 32, 64};
-    double err[3][3];
+    double err[3][3], fitted[3][3];
+    LatticeOptions cut = quiet_lattice();
+    cut.fit_interfaces = false;
     for (int r = 0; r < 3; ++r) {
-        auto v = material_volumes(mesh_lattice(nested_layers(res[r]), table({"a", "b", "c"}), quiet_lattice()));
-        for (int i = 0; i < 3; ++i) err[r][i] = std::abs(v[i] - want[i]) / want[i];
+        auto v = material_volumes(mesh_lattice(nested_layers(res[r]), table({"a", "b", "c"}), cut));
+        auto f = material_volumes(mesh_lattice(nested_layers(res[r]), table({"a", "b", "c"}), quiet_lattice()));
+        for (int i = 0; i < 3; ++i) err[r][i] = std::abs(v[i] - want[i]) / want[i], fitted[r][i] = std::abs(f[i] - want[i]) / want[i];
     }
     for (int i = 0; i < 3; ++i) {
+        for (int r = 0; r < 3; ++r) EXPECT_LT(fitted[r][i], err[r][i]) << "material " << i << " resolution " << res[r];
+        EXPECT_LT(fitted[2][i], 0.005) << "material " << i;
         EXPECT_LT(err[2][i], 0.005) << "material " << i;
         // halving h divides the error by about four: allow 2.5 .. 7
         for (int r = 0; r < 2; ++r) {

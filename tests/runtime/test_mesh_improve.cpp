@@ -694,7 +694,10 @@ TEST(SliverRepair, TheSecondPassStartsFromTheKeptRung) {
     std::size_t plain_splits = 0;
     for (int cells : {16, 20, 24}) {
         SCOPED_TRACE(cells);
-        const TetModel lattice = mesh_lattice(wavy_candy(cells), table({"candy", "frosting", "foil"}), quiet_lattice());
+        // (the interfaces as cut, not fitted: the case arises on those)
+        LatticeOptions cut = quiet_lattice();
+        cut.fit_interfaces = false;
+        const TetModel lattice = mesh_lattice(wavy_candy(cells), table({"candy", "frosting", "foil"}), cut);
         ImproveOptions o = repair_options(16, 150);
         o.repair_crowded_fraction = 1;  // (strict bounds: no input counts as crowded)
         ImproveOptions one = o;

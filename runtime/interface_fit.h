@@ -1,0 +1,61 @@
+// A least-squares fit of the interface vertices to the level sets they were
+// cut at: the lattice mesher's last step (LatticeOptions::fit_interfaces).
+//
+// Why: a cut puts each interface vertex on its level set, so each interface
+// triangle is a chord of the surface and the interface lies inside every
+// convex bend of it: half a sagitta off on average, a whole one at the
+// triangle's middle, and the material inside a convex interface loses
+// volume (0.50 % on the nested spheres at 30 cells). Moved off the level by
+// the amount that cancels the mean residual of its fan, a vertex puts its
+// triangles across the surface instead of under it (the minimax polygon of
+// a circle is not the inscribed one).
+//
+// Each vertex that lies on exactly one level (level_of) and on one
+// interface with a closed fan around it (no junction curve, no corner)
+// moves along the level's gradient n by the t that zeroes the mean of the
+// field's residual (value minus level) at the vertex and at its fan
+// triangles' centroids, all taken as moving by t together (the fan's other
+// vertices move alike, so one pass reaches about where repeated passes with
+// fixed neighbours would):  t = -mean(r) / |grad|,  clamped to max_step of
+// the fan's shortest edge, tried at the full, half and quarter step; not at
+// all where the gradient is more than 37 degrees off the fan's normal (a
+// kink or ridge of the field) or the field is unknown around.
+// A move is kept only if every tet around the vertex stays positive and the
+// smallest (largest) dihedral angle around it ends above (below) the
+// smaller (larger) of floor_deg (ceiling_deg) and its value before: no tet
+// leaves those bounds, and none already outside gets worse.
+// Vertices are moved in colour classes (no two of a class share a tet;
+// greedy colouring in vertex order), each class in parallel: the result
+// does not depend on the thread count.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "runtime/tet_model.h"
+
+namespace strata {
+
+struct InterfaceFitOptions {
+    double floor_deg = 15, ceiling_deg = 155;
+    double max_step = 0.2;  // of the fan's shortest edge
+};
+
+struct InterfaceFitStats {
+    std::size_t candidates = 0;  // vertices on one level and one interface
+    std::size_t moved = 0;
+    double seconds = 0;
+};
+
+// The field's value minus `level`'s at p, and its gradient where `gradient`
+// is not null; NaN where unknown (then the vertex stays). Called
+// concurrently: must be thread-safe.
+using LevelResidual = std::function<double(int32_t level, const Vec3& p, Vec3* gradient)>;
+
+// level_of[v]: the level vertex v lies on, or -1 (on none, or on several).
+// Needs the model's adjacency; leaves tets and materials as they are.
+InterfaceFitStats fit_interface_vertices(TetModel& model, const std::vector<int32_t>& level_of,
+                                         const LevelResidual& residual, const InterfaceFitOptions& options = {});
+
+}  // namespace strata
