@@ -3,9 +3,7 @@
 #include "runtime/interface_fit.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <chrono>
@@ -57,17 +55,15 @@ bool sheet_fan(const TetModel& m, const Stars& stars, int32_t v, std::vector<Fan
     return true;
 }
 
-// Cosines of the smallest and largest dihedral angle over v's tets, with v
-// at p; false if one is not positive.
-bool star_extremes(const TetModel& m, const Stars& stars, int32_t v, const Vec3& p, double& cos_small,
+// Cosines of the smallest and largest dihedral angle over v's tets, their
+// vertices at position(x); false if one is not positive.
+template <class Position>
+bool star_extremes(const TetModel& m, const Stars& stars, int32_t v, Position&& position, double& cos_small,
                    double& cos_large) {
     cos_small = -INFINITY, cos_large = INFINITY;
     for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
         Vec3 q[4];
-        for (int i = 0; i < 4; ++i) {
-            const int32_t x = m.tets[*t][i];
-            q[i] = x == v ? p : m.positions[x];
-        }
+        for (int i = 0; i < 4; ++i) q[i] = position(m.tets[*t][i]);
         // outward face normals (unnormalised), as runtime/smoothing_tet_shape.h
         const Vec3 B = q[1] - q[0], C = q[2] - q[0], D = q[3] - q[0];
         const Vec3 n1 = cross(D, C), n2 = cross(B, D), n3 = cross(C, B), n0 = cross(q[2] - q[1], q[3] - q[1]);
@@ -89,8 +85,9 @@ struct Bounds {
 
 constexpr double kMinAlignment = 0.8;  // cosine: 37 degrees
 
-bool fit_vertex(TetModel& m, const Stars& stars, int32_t v, int32_t level, const LevelResidual& residual,
-                const FanFace* fan, std::size_t nfan, const InterfaceFitOptions& o, const Bounds& b) {
+// Where v would go (false: nowhere), from the model as cut.
+bool fit_target(const TetModel& m, int32_t v, int32_t level, const LevelResidual& residual, const FanFace* fan,
+                std::size_t nfan, const InterfaceFitOptions& o, Vec3& target) {
     const Vec3 from = m.positions[v];
     Vec3 grad, normal{0, 0, 0};
     double sum = residual(level, from, &grad);
@@ -111,25 +108,8 @@ bool fit_vertex(TetModel& m, const Stars& stars, int32_t v, int32_t level, const
     const double limit = o.max_step * shortest;
     const double t = std::clamp(-sum / (static_cast<double>(nfan + 1) * g), -limit, limit);
     if (!(std::abs(t) > 1e-9 * shortest)) return false;
-    const Vec3 dir = grad / g;
-    double was_small = 0, was_large = 0;
-    bool have_was = false;
-    for (double step : {1.0, 0.5, 0.25}) {
-        const Vec3 p = from + dir * (t * step);
-        double cs, cl;
-        if (!star_extremes(m, stars, v, p, cs, cl)) continue;
-        if (!(cs <= b.cos_floor && cl >= b.cos_ceiling)) {
-            // outside the bounds: only if no worse than the star was
-            if (!have_was) {
-                if (!star_extremes(m, stars, v, from, was_small, was_large)) return false;
-                have_was = true;
-            }
-            if (cs > std::max(was_small, b.cos_floor) || cl < std::min(was_large, b.cos_ceiling)) continue;
-        }
-        m.positions[v] = p;
-        return true;
-    }
-    return false;
+    target = from + grad * (t / g);
+    return true;
 }
 
 }  // namespace
@@ -142,64 +122,85 @@ InterfaceFitStats fit_interface_vertices(TetModel& m, const std::vector<int32_t>
     if (m.tets.empty() || static_cast<int32_t>(level_of.size()) != nv) return st;
     if (m.neighbors.size() != m.tets.size()) m.rebuild_adjacency();
     const Stars& stars = m.topology();
-    // the candidates, found in parallel, and their fans (the tets stay, so
-    // the fans do), per block in vertex order
-    std::vector<char> candidate(static_cast<std::size_t>(nv), 0);
-    constexpr int32_t kBlock = 4096;
+    // The candidates and their targets, from the model as cut, in parallel
+    // over blocks of vertices, listed in vertex order.
+    constexpr int32_t kBlock = 1024;
     const int32_t nblocks = (nv + kBlock - 1) / kBlock;
-    std::vector<std::vector<FanFace>> block_fans(static_cast<std::size_t>(nblocks));
-    std::vector<std::vector<uint32_t>> block_starts(static_cast<std::size_t>(nblocks));
+    struct Move {
+        int32_t v;
+        Vec3 from, to;
+    };
+    std::vector<std::vector<Move>> block_moves(static_cast<std::size_t>(nblocks));
+    std::vector<std::size_t> block_candidates(static_cast<std::size_t>(nblocks), 0);
     tbb::parallel_for(int32_t(0), nblocks, [&](int32_t b) {
         std::vector<FanFace> fan;
-        auto& all = block_fans[b];
-        auto& starts = block_starts[b];
         for (int32_t v = b * kBlock, e = std::min(nv, v + kBlock); v < e; ++v) {
             if (level_of[v] < 0 || stars.begin(v) == stars.end(v) || !sheet_fan(m, stars, v, fan)) continue;
-            candidate[v] = 1;
-            starts.push_back(static_cast<uint32_t>(all.size()));
-            all.insert(all.end(), fan.begin(), fan.end());
+            ++block_candidates[b];
+            Vec3 to;
+            if (fit_target(m, v, level_of[v], residual, fan.data(), fan.size(), o, to))
+                block_moves[b].push_back({v, m.positions[v], to});
         }
-        starts.push_back(static_cast<uint32_t>(all.size()));
     });
-    // candidate v's fan: its block's faces between starts[i] and starts[i + 1]
-    std::vector<uint32_t> rank(static_cast<std::size_t>(nv), 0);  // i: v's place among its block's candidates
-    tbb::parallel_for(int32_t(0), nblocks, [&](int32_t b) {
-        uint32_t i = 0;
-        for (int32_t v = b * kBlock, e = std::min(nv, v + kBlock); v < e; ++v)
-            if (candidate[v]) rank[v] = i++;
-    });
-    // greedy colouring: a candidate takes the smallest class no candidate
-    // sharing a tet with it has taken yet
-    std::vector<int32_t> colour(static_cast<std::size_t>(nv), -1);
-    std::vector<std::vector<int32_t>> classes;
-    std::vector<uint32_t> used;  // used[c] == v + 1: class c is taken next to v
-    for (int32_t v = 0; v < nv; ++v) {
-        if (!candidate[v]) continue;
-        ++st.candidates;
-        for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
-            for (int32_t x : m.tets[*t])
-                if (x != v && colour[x] >= 0) used[colour[x]] = static_cast<uint32_t>(v) + 1;
-        int32_t c = 0;
-        while (c < static_cast<int32_t>(classes.size()) && used[c] == static_cast<uint32_t>(v) + 1) ++c;
-        if (c == static_cast<int32_t>(classes.size())) classes.emplace_back(), used.push_back(0);
-        colour[v] = c;
-        classes[c].push_back(v);
+    std::vector<Move> moves;
+    for (int32_t b = 0; b < nblocks; ++b) {
+        st.candidates += block_candidates[b];
+        moves.insert(moves.end(), block_moves[b].begin(), block_moves[b].end());
+        std::vector<Move>().swap(block_moves[b]);
     }
+    // All moves at once; then each moved vertex's star is checked as the
+    // model stands, and where it fails the vertex takes half its step, then
+    // a quarter, then none, and its neighbours that moved are checked again,
+    // until every star passes. Each round decides from the positions at its
+    // start: the same model for any thread count.
+    std::vector<int32_t> index(static_cast<std::size_t>(nv), -1);  // into moves
+    for (std::size_t i = 0; i < moves.size(); ++i) index[moves[i].v] = static_cast<int32_t>(i);
+    std::vector<uint8_t> cut(moves.size(), 0);  // 0 full step, 1 half, 2 quarter, 3 none
+    auto place = [&](std::size_t i) {
+        const Move& mv = moves[i];
+        const double f = cut[i] == 0 ? 1.0 : cut[i] == 1 ? 0.5 : cut[i] == 2 ? 0.25 : 0.0;
+        m.positions[mv.v] = mv.from + (mv.to - mv.from) * f;
+    };
+    for (std::size_t i = 0; i < moves.size(); ++i) place(i);
     const Bounds b{std::cos(o.floor_deg * M_PI / 180), std::cos(o.ceiling_deg * M_PI / 180)};
-    for (const auto& cls : classes)
-        st.moved += tbb::parallel_reduce(
-            tbb::blocked_range<std::size_t>(0, cls.size(), 128), std::size_t(0),
-            [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
-                for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                    const int32_t v = cls[i];
-                    const std::size_t blk = static_cast<std::size_t>(v / kBlock);
-                    const FanFace* f = block_fans[blk].data() + block_starts[blk][rank[v]];
-                    const std::size_t nf = block_starts[blk][rank[v] + 1] - block_starts[blk][rank[v]];
-                    if (fit_vertex(m, stars, v, level_of[v], residual, f, nf, o, b)) ++n;
+    auto as_cut = [&](int32_t x) { return index[x] >= 0 ? moves[index[x]].from : m.positions[x]; };
+    auto now = [&](int32_t x) -> const Vec3& { return m.positions[x]; };
+    std::vector<std::size_t> check(moves.size());
+    for (std::size_t i = 0; i < moves.size(); ++i) check[i] = i;
+    std::vector<char> fails, again(moves.size(), 0);
+    while (!check.empty()) {
+        fails.assign(check.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, check.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                const int32_t v = moves[check[k]].v;
+                double cs, cl, ws, wl;
+                if (!star_extremes(m, stars, v, now, cs, cl)) {
+                    fails[k] = 1;
+                } else if (!(cs <= b.cos_floor && cl >= b.cos_ceiling)) {
+                    // outside the bounds: only if no worse than the star as cut
+                    fails[k] = !star_extremes(m, stars, v, as_cut, ws, wl) || cs > std::max(ws, b.cos_floor) ||
+                               cl < std::min(wl, b.cos_ceiling);
                 }
-                return n;
-            },
-            [](std::size_t a, std::size_t c) { return a + c; });
+            }
+        });
+        std::vector<std::size_t> next;
+        for (std::size_t k = 0; k < check.size(); ++k) {
+            if (!fails[k]) continue;
+            const std::size_t i = check[k];
+            ++cut[i];
+            place(i);
+            if (cut[i] < 3) again[i] = 1;
+            // the neighbours that moved see a changed star
+            const int32_t v = moves[i].v;
+            for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
+                for (int32_t x : m.tets[*t])
+                    if (x != v && index[x] >= 0 && cut[index[x]] < 3) again[index[x]] = 1;
+        }
+        for (std::size_t i = 0; i < moves.size(); ++i)
+            if (again[i]) next.push_back(i), again[i] = 0;
+        check.swap(next);
+    }
+    for (uint8_t c : cut) st.moved += c < 3;
     if (st.moved) m.invalidate_geometry();  // the spatial grids; the vertex-to-tet index stays valid
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return st;

@@ -17,16 +17,17 @@
 // triangles' centroids, all taken as moving by t together (the fan's other
 // vertices move alike, so one pass reaches about where repeated passes with
 // fixed neighbours would):  t = -mean(r) / |grad|,  clamped to max_step of
-// the fan's shortest edge, tried at the full, half and quarter step; not at
-// all where the gradient is more than 37 degrees off the fan's normal (a
-// kink or ridge of the field) or the field is unknown around.
-// A move is kept only if every tet around the vertex stays positive and the
-// smallest (largest) dihedral angle around it ends above (below) the
-// smaller (larger) of floor_deg (ceiling_deg) and its value before: no tet
-// leaves those bounds, and none already outside gets worse.
-// Vertices are moved in colour classes (no two of a class share a tet;
-// greedy colouring in vertex order), each class in parallel: the result
-// does not depend on the thread count.
+// the fan's shortest edge; not at all where the gradient is more than 37
+// degrees off the fan's normal (a kink or ridge of the field) or the field
+// is unknown around.
+// Every vertex moves at once; then each moved vertex's tets are checked as
+// the model stands, and where one is not positive or the smallest (largest)
+// dihedral angle around the vertex ends below (above) the smaller (larger)
+// of floor_deg (ceiling_deg) and its value as cut, the vertex takes half its
+// step, then a quarter, then none, and its moved neighbours are checked
+// again, until every moved vertex passes: no tet leaves those bounds, and
+// none already outside gets worse. Each round decides from the positions at
+// its start: the result does not depend on the thread count.
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -1227,12 +1227,15 @@ double Mesher::level_residual(int32_t level, const Vec3& p, Vec3* gradient) cons
         }
     }
     double v = 0, gx = 0, gy = 0, gz = 0;
+    const std::size_t row = static_cast<std::size_t>(g_.nx), slice = row * static_cast<std::size_t>(g_.ny);
+    const std::size_t base = g_.index(b[0] - 1, b[1] - 1, b[2] - 1);
+    const bool clamped = !vi.clamped.empty();
     for (int k = 0; k < 4; ++k) {
         double vk = 0, xk = 0, yk = 0;
         for (int j = 0; j < 4; ++j) {
-            const std::size_t at = g_.index(b[0] - 1, b[1] - 1 + j, b[2] - 1 + k);
+            const std::size_t at = base + j * row + k * slice;
             const float* s = vi.samples + at;
-            if (!vi.clamped.empty())
+            if (clamped)
                 for (int i = 0; i < 4; ++i)
                     if (!(s[i] == vi.sv->values[at + i])) return NAN;
             const double r = wt[0][0] * s[0] + wt[0][1] * s[1] + wt[0][2] * s[2] + wt[0][3] * s[3];

@@ -23,29 +23,37 @@ LatticeOptions with_fit(bool fit) {
     return o;
 }
 
-// Distance from the nested spheres' interfaces to their spheres, over each
-// interface triangle's corners, edge midpoints and centroid: the largest
-// and the root mean square.
+// Distance from the nested spheres' interfaces to their spheres at the
+// points of a barycentric grid on each interface triangle (corners, points
+// on the edges and inside, 4 steps along each edge): the largest, and the
+// root mean square weighted by area (the surface's L2 distance).
 struct SphereError {
     double max = 0, rms = 0;
 };
 SphereError nested_sphere_error(const TetModel& m) {
     SphereError e;
-    double sum2 = 0;
-    std::size_t n = 0;
+    double sum2 = 0, area = 0;
+    constexpr int kSteps = 4;
     for (const InterfaceSurface& s : m.interface_surfaces()) {
         const double r = s.b == kNoMaterial ? 1.0 : ((s.a == 2 || s.b == 2) ? 0.5 : 0.8);
         for (const auto& t : s.mesh.triangles) {
             const Vec3 &a = s.mesh.positions[t[0]], &b = s.mesh.positions[t[1]], &c = s.mesh.positions[t[2]];
-            for (const Vec3& p : {a, b, c, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0}) {
-                const double d = std::abs(length(p) - r);
-                e.max = std::max(e.max, d);
-                sum2 += d * d;
-                ++n;
-            }
+            const double A = 0.5 * length(cross(b - a, c - a));
+            double tri2 = 0;
+            int n = 0;
+            for (int i = 0; i <= kSteps; ++i)
+                for (int j = 0; i + j <= kSteps; ++j) {
+                    const Vec3 p = a + (b - a) * (double(i) / kSteps) + (c - a) * (double(j) / kSteps);
+                    const double d = std::abs(length(p) - r);
+                    e.max = std::max(e.max, d);
+                    tri2 += d * d;
+                    ++n;
+                }
+            sum2 += A * tri2 / n;
+            area += A;
         }
     }
-    e.rms = std::sqrt(sum2 / static_cast<double>(n));
+    e.rms = std::sqrt(sum2 / area);
     return e;
 }
 
@@ -89,9 +97,10 @@ TEST(InterfaceFit, PutsTheSpheresTrianglesAcrossTheirSpheres) {
         // closer to the spheres, by the largest distance and by the RMS, and
         // the material volumes closer to the analytic shells'
         const SphereError e0 = nested_sphere_error(cut), e1 = nested_sphere_error(fit);
-        EXPECT_LT(e1.max, 0.8 * e0.max);
-        EXPECT_LT(e1.rms, 0.75 * e0.rms);  // measured 0.68 and 0.61
-        EXPECT_LT(nested_volume_error(fit), 0.4 * nested_volume_error(cut));
+        // (measured at 16 / 24 cells: max 0.79 / 0.72, RMS 0.62 / 0.56, volume 0.11 / 0.07 of the cut's)
+        EXPECT_LT(e1.max, 0.85 * e0.max);
+        EXPECT_LT(e1.rms, 0.7 * e0.rms);
+        EXPECT_LT(nested_volume_error(fit), 0.2 * nested_volume_error(cut));
         // no dihedral angle pushed past 15 / 155 degrees, none outside worse
         const auto [lo0, hi0] = dihedral_extremes(cut);
         const auto [lo1, hi1] = dihedral_extremes(fit);
