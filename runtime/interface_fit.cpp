@@ -90,13 +90,19 @@ bool fit_target(const TetModel& m, int32_t v, int32_t level, const LevelResidual
                 std::size_t nfan, const InterfaceFitOptions& o, Vec3& target) {
     const Vec3 from = m.positions[v];
     Vec3 grad, normal{0, 0, 0};
-    double sum = residual(level, from, &grad);
+    double H[6];
+    const double r = residual(level, from, grad, H);
     const double g = length(grad);
-    if (!(g > 0) || !std::isfinite(sum)) return false;
+    if (!(g > 0) || !std::isfinite(r)) return false;
+    // the residual at each centroid c = v + d: r + grad.d + d.H.d / 2
+    double sum = r;
     double shortest = INFINITY;
     for (const FanFace* f = fan; f != fan + nfan; ++f) {
         const Vec3 &x = m.positions[f->x], &y = m.positions[f->y];
-        sum += residual(level, (from + x + y) / 3.0, nullptr);
+        const Vec3 d = (x + y - from * 2.0) / 3.0;
+        const double dHd = H[0] * d.x * d.x + H[1] * d.y * d.y + H[2] * d.z * d.z +
+                           2 * (H[3] * d.x * d.y + H[4] * d.x * d.z + H[5] * d.y * d.z);
+        sum += r + dot(grad, d) + 0.5 * dHd;
         shortest = std::min(shortest, length(x - from));
         normal += cross(x - from, y - from);
     }

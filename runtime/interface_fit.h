@@ -14,7 +14,8 @@
 // interface with a closed fan around it (no junction curve, no corner)
 // moves along the level's gradient n by the t that zeroes the mean of the
 // field's residual (value minus level) at the vertex and at its fan
-// triangles' centroids, all taken as moving by t together (the fan's other
+// triangles' centroids (from the field's second-order Taylor expansion at
+// the vertex: one evaluation a vertex), all taken as moving by t together (the fan's other
 // vertices move alike, so one pass reaches about where repeated passes with
 // fixed neighbours would):  t = -mean(r) / |grad|,  clamped to max_step of
 // the fan's shortest edge; not at all where the gradient is more than 37
@@ -49,10 +50,10 @@ struct InterfaceFitStats {
     double seconds = 0;
 };
 
-// The field's value minus `level`'s at p, and its gradient where `gradient`
-// is not null; NaN where unknown (then the vertex stays). Called
-// concurrently: must be thread-safe.
-using LevelResidual = std::function<double(int32_t level, const Vec3& p, Vec3* gradient)>;
+// The field's value minus `level`'s at p, with its gradient and Hessian
+// (xx, yy, zz, xy, xz, yz); NaN where unknown (then the vertex stays).
+// Called concurrently: must be thread-safe.
+using LevelResidual = std::function<double(int32_t level, const Vec3& p, Vec3& gradient, double hessian[6])>;
 
 // level_of[v]: the level vertex v lies on, or -1 (on none, or on several).
 // Needs the model's adjacency; leaves tets and materials as they are.

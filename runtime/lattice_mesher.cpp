@@ -215,7 +215,7 @@ private:
     // level_of_[v] for the model's vertices, set by assemble(); fit_levels_
     // lists the (volume, level) pairs it indexes.
     void fit_interfaces(TetModel& model);
-    double level_residual(int32_t level, const Vec3& p, Vec3* gradient) const;
+    double level_residual(int32_t level, const Vec3& p, Vec3& gradient, double hessian[6]) const;
     std::vector<int32_t> level_of_;
     std::vector<std::pair<int, double>> fit_levels_;
 
@@ -1204,57 +1204,61 @@ TetModel Mesher::assemble() {
 
 // Volume w's field minus the level at p: the tricubic interpolant of the
 // 4x4x4 samples around (the cubic through four points per axis, as the BCC
-// centres' values), with its gradient. NaN within a cell of the lattice's
-// boundary and where the stencil holds a sample clamped from a sampler's far
-// field (where the cubic would overshoot wildly).
-double Mesher::level_residual(int32_t level, const Vec3& p, Vec3* gradient) const {
+// centres' values), with its gradient and Hessian (xx, yy, zz, xy, xz, yz).
+// NaN within a cell of the lattice's boundary and where the stencil holds a
+// sample clamped from a sampler's far field (where the cubic would
+// overshoot wildly).
+double Mesher::level_residual(int32_t level, const Vec3& p, Vec3& gradient, double hessian[6]) const {
     const auto [w, L] = fit_levels_[static_cast<std::size_t>(level)];
     const VolumeInfo& vi = vols_[w];
     const Vec3 q = (p - g_.origin) / g_.h;
     const int n[3] = {g_.nx, g_.ny, g_.nz};
     int b[3];
-    double wt[3][4], dw[3][4];
+    double w0[3][4], w1[3][4], w2[3][4];  // the weights and their first and second derivatives
     for (int a = 0; a < 3; ++a) {
         const double f = std::floor(q[a]);
         if (!(f >= 1 && f <= n[a] - 3)) return NAN;
         b[a] = static_cast<int>(f);
         const double t = q[a] - f;
-        wt[a][0] = -t * (t - 1) * (t - 2) / 6, wt[a][1] = (t + 1) * (t - 1) * (t - 2) / 2;
-        wt[a][2] = -(t + 1) * t * (t - 2) / 2, wt[a][3] = (t + 1) * t * (t - 1) / 6;
-        if (gradient) {
-            dw[a][0] = -(3 * t * t - 6 * t + 2) / 6, dw[a][1] = (3 * t * t - 4 * t - 1) / 2;
-            dw[a][2] = -(3 * t * t - 2 * t - 2) / 2, dw[a][3] = (3 * t * t - 1) / 6;
-        }
+        w0[a][0] = -t * (t - 1) * (t - 2) / 6, w0[a][1] = (t + 1) * (t - 1) * (t - 2) / 2;
+        w0[a][2] = -(t + 1) * t * (t - 2) / 2, w0[a][3] = (t + 1) * t * (t - 1) / 6;
+        w1[a][0] = -(3 * t * t - 6 * t + 2) / 6, w1[a][1] = (3 * t * t - 4 * t - 1) / 2;
+        w1[a][2] = -(3 * t * t - 2 * t - 2) / 2, w1[a][3] = (3 * t * t - 1) / 6;
+        w2[a][0] = 1 - t, w2[a][1] = 3 * t - 2, w2[a][2] = 1 - 3 * t, w2[a][3] = t;
     }
-    double v = 0, gx = 0, gy = 0, gz = 0;
     const std::size_t row = static_cast<std::size_t>(g_.nx), slice = row * static_cast<std::size_t>(g_.ny);
     const std::size_t base = g_.index(b[0] - 1, b[1] - 1, b[2] - 1);
     const bool clamped = !vi.clamped.empty();
+    // separable: along x per row, then y per slice, then z
+    double v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hyy = 0, hzz = 0, hxy = 0, hxz = 0, hyz = 0;
     for (int k = 0; k < 4; ++k) {
-        double vk = 0, xk = 0, yk = 0;
+        double v_ = 0, x_ = 0, y_ = 0, xx_ = 0, xy_ = 0, yy_ = 0;
         for (int j = 0; j < 4; ++j) {
             const std::size_t at = base + j * row + k * slice;
             const float* s = vi.samples + at;
             if (clamped)
                 for (int i = 0; i < 4; ++i)
                     if (!(s[i] == vi.sv->values[at + i])) return NAN;
-            const double r = wt[0][0] * s[0] + wt[0][1] * s[1] + wt[0][2] * s[2] + wt[0][3] * s[3];
-            vk += wt[1][j] * r;
-            if (gradient) {
-                yk += dw[1][j] * r;
-                xk += wt[1][j] * (dw[0][0] * s[0] + dw[0][1] * s[1] + dw[0][2] * s[2] + dw[0][3] * s[3]);
-            }
+            double r0 = 0, r1 = 0, r2 = 0;
+            for (int i = 0; i < 4; ++i) r0 += w0[0][i] * s[i], r1 += w1[0][i] * s[i], r2 += w2[0][i] * s[i];
+            v_ += w0[1][j] * r0, x_ += w0[1][j] * r1, y_ += w1[1][j] * r0;
+            xx_ += w0[1][j] * r2, xy_ += w1[1][j] * r1, yy_ += w2[1][j] * r0;
         }
-        v += wt[2][k] * vk;
-        if (gradient) gz += dw[2][k] * vk, gy += wt[2][k] * yk, gx += wt[2][k] * xk;
+        v += w0[2][k] * v_, gx += w0[2][k] * x_, gy += w0[2][k] * y_, gz += w1[2][k] * v_;
+        hxx += w0[2][k] * xx_, hxy += w0[2][k] * xy_, hyy += w0[2][k] * yy_;
+        hxz += w1[2][k] * x_, hyz += w1[2][k] * y_, hzz += w2[2][k] * v_;
     }
-    if (gradient) *gradient = Vec3{gx, gy, gz} / g_.h;
+    const double ih = 1 / g_.h, ih2 = ih * ih;
+    gradient = Vec3{gx, gy, gz} * ih;
+    hessian[0] = hxx * ih2, hessian[1] = hyy * ih2, hessian[2] = hzz * ih2;
+    hessian[3] = hxy * ih2, hessian[4] = hxz * ih2, hessian[5] = hyz * ih2;
     return v - L;
 }
 
 void Mesher::fit_interfaces(TetModel& model) {
     const InterfaceFitStats fs = fit_interface_vertices(
-        model, level_of_, [this](int32_t level, const Vec3& p, Vec3* g) { return level_residual(level, p, g); });
+        model, level_of_,
+        [this](int32_t level, const Vec3& p, Vec3& g, double h[6]) { return level_residual(level, p, g, h); });
     st_.interface_fit_candidates = fs.candidates;
     st_.interface_fit_moved = fs.moved;
     std::vector<int32_t>().swap(level_of_);

@@ -108,11 +108,12 @@ struct LatticeOptions {
     // Move the vertices that lie on one level and one interface off it, by
     // the least-squares amount that puts their triangles across the level
     // set instead of under it (runtime/interface_fit.h). On the nested
-    // spheres at 30 cells: volume error 0.50 % -> 0.08 %, interface
-    // distance -40 % (max) and -54 % (RMS); on the layered armadillo -4 % /
-    // -11 % at 36 cells (its largest errors sit at features thinner than the
-    // lattice), -10 % / -15 % adaptive at 144 cells (bench/bench_adaptive.cpp).
-    // false: every interface vertex on its level (interpolating interfaces).
+    // spheres at 30 cells: volume error 0.50 % -> 0.04 %, interface distance
+    // -39 % (max) and -49 % (RMS); on the layered armadillo 8-13 % less RMS
+    // at 32-128 cells and 13-16 % adaptive at 144 (its largest errors sit at
+    // features thinner than the lattice: bench/bench_adaptive.cpp). Costs
+    // about 12 % of `strata run`'s default pipeline on the spheres.
+    // false (`strata run --no-fit`): every interface vertex on its level.
     bool fit_interfaces = true;
     // Bisection steps locating procedural material boundaries on edges.
     int bisection_steps = 20;

@@ -76,7 +76,8 @@ const char* kCheckHelp =
 const char* kRunHelp =
     "usage: strata run FILE... [-o OUT]... [-D NAME=VALUE]... [-I DIR]... [--resolution N]\n"
     "                  [--threads N] [--max-memory SIZE] [--surfaces DIR] [--dump-field NAME]\n"
-    "                  [--no-native] [--improve] [--no-repair] [--lattice bcc|five|bisection|octree]\n"
+    "                  [--no-native] [--improve] [--no-repair] [--no-fit]\n"
+    "                  [--lattice bcc|five|bisection|octree]\n"
     "                  [--tets N] [--mesher lattice|adaptive|tetgen]\n"
     "                  [-q|-v] [--diagnostics=text|json]\n"
     "\n"
@@ -99,6 +100,10 @@ const char* kRunHelp =
     "                       162 degrees are repaired (local flips, collapses, smoothing),\n"
     "                       and every model not kept as cut has its vertices on no\n"
     "                       interface smoothed (also after --improve, --tets, TetGen)\n"
+    "  --no-fit             keep every interface vertex on its level set: by default they\n"
+    "                       are moved off it so that the interface's triangles cross the\n"
+    "                       level set instead of cutting under it (on curved interfaces\n"
+    "                       about half the distance and a fifth of the volume error)\n"
     "  --lattice KIND       background lattice: bcc (default: 12 tets a cell, better shaped)\n"
     "                       or five (five tets a cube, 2.3x fewer tets at the same resolution);\n"
     "                       with mesher = adaptive, bisection (fewest tets) or octree (rounder\n"
@@ -393,6 +398,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                               {"--improve", "", false},
                               {"--repair", "", false},
                               {"--no-repair", "", false},
+                              {"--no-fit", "", false},
                               {"--lattice", "", true},
                               {"--quiet", "-q", false},
                               {"--verbose", "-v", false},
@@ -417,6 +423,7 @@ int cmd_run(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     run.improve = a.has("--improve");
     if (a.has("--repair") && a.has("--no-repair")) throw UsageError{"--repair and --no-repair cannot be used together", ""};
     run.repair = !a.has("--no-repair");  // --repair: the default, said explicitly
+    run.fit_interfaces = !a.has("--no-fit");
     if (auto l = a.last("--lattice")) {
         const std::vector<std::string> kinds = {"bcc", "five", "bisection", "octree"};
         if (std::find(kinds.begin(), kinds.end(), *l) == kinds.end()) {

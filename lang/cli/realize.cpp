@@ -425,6 +425,7 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         lattice.progress = options_.verbosity > 0;
         lattice.adaptive = adaptive;
         lattice.max_memory = options_.max_memory;
+        lattice.fit_interfaces = options_.fit_interfaces;
         const bool graded_kind = options_.lattice == "bisection" || options_.lattice == "octree";
         if (lattice.adaptive && options_.lattice == "five")
             diags_.warning(node.range, "--lattice five has no effect with mesher = adaptive, whose lattice is graded; "

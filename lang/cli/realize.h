@@ -23,6 +23,7 @@ struct RunOptions {
     bool improve = false;      // --improve: mesh improvement after the lattice (paper §4.4)
     std::string lattice;       // --lattice bcc|five (uniform), bisection|octree (adaptive); empty: the default
     bool repair = true;        // --no-repair turns off: fix the tets under 12 / over 162 degrees (local)
+    bool fit_interfaces = true;  // --no-fit turns off: interface vertices fitted to their levels (LatticeOptions)
     std::size_t tets = 0;      // --tets N: simplification target (0: none) unless a volume sets tets
     std::string mesher;        // --mesher: "lattice" or "tetgen" ("" = lattice) unless a volume sets mesher
 };

@@ -113,7 +113,9 @@ TEST(InterfaceFit, PutsTheSpheresTrianglesAcrossTheirSpheres) {
         std::size_t moved = 0;
         for (std::size_t v = 0; v < cut.positions.size(); ++v) {
             const double d = length(fit.positions[v] - cut.positions[v]);
-            if (labels[v].empty()) ASSERT_EQ(d, 0.0) << "vertex " << v << " on no interface moved";
+            if (labels[v].empty()) {
+                ASSERT_EQ(d, 0.0) << "vertex " << v << " on no interface moved";
+            }
             EXPECT_LE(d, 0.2 * h * std::sqrt(3.0));
             moved += d > 0;
         }
