@@ -320,6 +320,18 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         o.progress = options_.verbosity > 0;
         o.length_scale = h;
         ImproveStats stats = guarded(node.range, [&] { return improve_mesh(model, o); });
+        if (options_.verbosity > 1) {
+            char note[320];
+            std::snprintf(note, sizeof note,
+                          ": %s: %zu -> %zu tets%s, minimum quality %.3g -> %.3g (%zu flips, %zu collapses, %zu moves; "
+                          "%d passes, interfaces allowed to move %g h), %.2f s",
+                          target > 0 ? "simplification" : "improvement", stats.tets_before, stats.tets_after,
+                          target > 0 ? (" (target " + std::to_string(target) + ")").c_str() : "",
+                          stats.min_quality_before, stats.min_quality_after,
+                          stats.flips_23 + stats.flips_32 + stats.flips_22 + stats.flips_44 + stats.edge_removals,
+                          stats.collapses, stats.smooths, stats.passes, stats.final_interface_tolerance, stats.seconds);
+            report_note("strata: " + name + note);
+        }
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
                          std::to_string(target) + ") without degrading interfaces further");

@@ -329,6 +329,23 @@ TEST(QualityScripts, RepairEndsBySmoothingTheVerticesOnNoInterface) {
             << options << "\n" << o.err;
         EXPECT_GE(std::stod(m[2]), std::stod(m[1])) << options;
         EXPECT_NEAR(angles_of(dir, "o.vtu").mean_radius_ratio, std::stod(m[2]), 0.0005) << options;
+        if (options == "--mesher tetgen") continue;
+        // -v sums up the improvement: the tet counts before and after (the
+        // model's, read back), the target, the minimum quality
+        ASSERT_TRUE(std::regex_search(o.err, m, std::regex(": (improvement|simplification): ([0-9]+) -> ([0-9]+) tets"
+                                                           "( \\(target ([0-9]+)\\))?, minimum quality ([0-9.]+) -> ([0-9.]+) \\(")))
+            << options << "\n" << o.err;
+        EXPECT_EQ(m[1], options == "--improve" ? "improvement" : "simplification");
+        const std::string info = run_strata("info o.vtu --json", dir).out;
+        std::smatch t;
+        ASSERT_TRUE(std::regex_search(info, t, std::regex("\"tets\": ([0-9]+)")));
+        EXPECT_EQ(std::stol(m[3]), std::stol(t[1])) << options;
+        EXPECT_LE(std::stol(m[3]), std::stol(m[2])) << options;
+        if (options == "--tets 4000") {
+            EXPECT_EQ(m[5], "4000");
+            EXPECT_NEAR(std::stod(m[3]), 4000, 0.05 * 4000);
+        }
+        EXPECT_GE(std::stod(m[7]), std::stod(m[6])) << options;
     }
 }
 
