@@ -11,13 +11,8 @@
 namespace {
 using strata::test::run_strata;
 using strata::test::temp_dir;
+using strata::test::json_number;
 using strata::test::write_file;
-
-double json_number(const std::string& json, const std::string& pattern) {
-    std::smatch m;
-    if (!std::regex_search(json, m, std::regex(pattern))) return -1;
-    return std::stod(m[1]);
-}
 
 TEST(AdaptiveCli, NegativeMaterialAccuracyIsReportedWhereItIsWritten) {
     auto dir = temp_dir("adaptive-bad");

@@ -11,17 +11,10 @@
 #include "support/test_support.h"
 
 namespace {
+using strata::test::info_number;
 using strata::test::run_strata;
 using strata::test::temp_dir;
 using strata::test::write_file;
-
-double volume_of(const std::filesystem::path& dir, const std::string& model) {
-    auto info = run_strata("info " + model + " --json", dir);
-    std::smatch m;
-    const std::string out = info.out;
-    if (info.exit_code != 0 || !std::regex_search(out, m, std::regex("\"volume\": ([0-9.eE+-]+)"))) return NAN;
-    return std::stod(m[1]);
-}
 
 TEST(CliFit, InterfacesAreFittedUnlessNoFitIsGiven) {
     auto dir = temp_dir("cli-fit");
@@ -35,8 +28,9 @@ TEST(CliFit, InterfacesAreFittedUnlessNoFitIsGiven) {
     auto cut = run_strata("run ball.vol -o cut.vtu -v --no-fit", dir);
     ASSERT_EQ(cut.exit_code, 0) << cut.err;
     const double ball = 4.0 / 3.0 * M_PI;
-    const double e_fit = std::abs(volume_of(dir, "fit.vtu") - ball) / ball,
-                 e_cut = std::abs(volume_of(dir, "cut.vtu") - ball) / ball;
+    // (the first "volume" of the JSON: the only material's)
+    const double e_fit = std::abs(info_number(dir, "fit.vtu", "volume") - ball) / ball,
+                 e_cut = std::abs(info_number(dir, "cut.vtu", "volume") - ball) / ball;
     EXPECT_LT(e_fit, 0.3 * e_cut) << e_fit << " against " << e_cut;
     // -v says how many vertices moved
     std::smatch m;

@@ -15,11 +15,8 @@ using strata::test::run_strata;
 using strata::test::temp_dir;
 using strata::test::write_file;
 
-long tets_of(const std::filesystem::path& dir, const std::string& model) {
-    auto info = run_strata("info " + model + " --json", dir);
-    std::smatch m;
-    if (info.exit_code != 0 || !std::regex_search(info.out, m, std::regex("\"tets\": ([0-9]+)"))) return -1;
-    return std::stol(m[1]);
+double tets_of(const std::filesystem::path& dir, const std::string& model) {
+    return strata::test::info_number(dir, model, "tets");
 }
 
 const char* kBall =

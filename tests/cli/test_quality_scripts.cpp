@@ -336,10 +336,7 @@ TEST(QualityScripts, RepairEndsBySmoothingTheVerticesOnNoInterface) {
                                                            "( \\(target ([0-9]+)\\))?, minimum quality ([0-9.]+) -> ([0-9.]+) \\(")))
             << options << "\n" << o.err;
         EXPECT_EQ(m[1], options == "--improve" ? "improvement" : "simplification");
-        const std::string info = run_strata("info o.vtu --json", dir).out;
-        std::smatch t;
-        ASSERT_TRUE(std::regex_search(info, t, std::regex("\"tets\": ([0-9]+)")));
-        EXPECT_EQ(std::stol(m[3]), std::stol(t[1])) << options;
+        EXPECT_EQ(std::stod(m[3]), strata::test::info_number(dir, "o.vtu", "tets")) << options;
         EXPECT_LE(std::stol(m[3]), std::stol(m[2])) << options;
         if (options == "--tets 4000") {
             EXPECT_EQ(m[5], "4000");

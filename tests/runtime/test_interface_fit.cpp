@@ -139,12 +139,7 @@ TEST(InterfaceFit, KeepsProceduralBoundariesAndJunctions) {
     // of the field, and the vertices on both the plane and the sphere lie on
     // a junction curve; both stay where the cut put them, and the sphere's
     // other vertices move
-    SampledScene s;
-    s.grid = cube_grid(1.0, 20);
-    Substance proc;
-    proc.procedural = [](const Vec3& p) { return p.x > 0.137 ? 1 : 0; };
-    proc.procedural_name = "halves";
-    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, 0.0, proc}}));
+    const SampledScene s = ball_halved_by_plane(20);
     const MaterialTable mt = table({"left", "right"});
     const TetModel cut = mesh_lattice(s, mt, with_fit(false));
     const TetModel fit = mesh_lattice(s, mt, with_fit(true));

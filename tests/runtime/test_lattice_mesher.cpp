@@ -215,13 +215,7 @@ TEST(LatticeMesher, ProceduralBoundariesFollowTheFunction) {
     // material by a plane x = 0.137 inside a ball: with bisection on edges the
     // interface is the plane, so volumes match the spherical caps closely,
     // far better than a staircase at this resolution would.
-    SampledScene s;
-    s.grid = cube_grid(1.0, 24);
-    Substance proc;
-    proc.procedural = [](const Vec3& p) { return p.x > 0.137 ? 1 : 0; };
-    proc.procedural_name = "halves";
-    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-inf, 0.0, proc}}));
-    TetModel m = mesh_lattice(s, table({"left", "right"}), quiet_lattice());
+    TetModel m = mesh_lattice(ball_halved_by_plane(24), table({"left", "right"}), quiet_lattice());
     EXPECT_EQ(conformity_problems(m), "");
     auto v = material_volumes(m);
     double total = v[0] + v[1];

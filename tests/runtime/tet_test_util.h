@@ -94,6 +94,18 @@ inline SampledScene nested_precedence(int cells) {
     return s;
 }
 
+// A ball of radius 0.8 split by the procedural plane x = 0.137: material 0
+// left of it, 1 right of it.
+inline SampledScene ball_halved_by_plane(int cells) {
+    SampledScene s;
+    s.grid = cube_grid(1.0, cells);
+    Substance proc;
+    proc.procedural = [](const Vec3& p) { return p.x > 0.137 ? 1 : 0; };
+    proc.procedural_name = "halves";
+    s.volumes.push_back(sample(s.grid, "ball", sphere({0, 0, 0}, 0.8), {{-INFINITY, 0.0, proc}}));
+    return s;
+}
+
 inline double ball_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 
 // The face of t opposite its vertex f, as sorted vertex ids (a key that

@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace strata::test {
@@ -65,6 +67,18 @@ RunResult run_command(const std::string& command, const fs::path& cwd) {
 
 RunResult run_strata(const std::string& args, const fs::path& cwd) {
     return run_command(std::string("'") + STRATA_EXE + "' " + args, cwd);
+}
+
+double json_number(const std::string& json, const std::string& pattern) {
+    std::smatch m;
+    if (!std::regex_search(json, m, std::regex(pattern))) return NAN;
+    return std::stod(m[1]);
+}
+
+double info_number(const std::filesystem::path& dir, const std::string& model, const std::string& key) {
+    const RunResult info = run_strata("info " + model + " --json", dir);
+    if (info.exit_code != 0) return NAN;
+    return json_number(info.out, "\"" + key + "\": ([0-9.eE+-]+)");
 }
 
 }  // namespace strata::test

@@ -27,6 +27,12 @@ std::filesystem::path temp_dir(const std::string& tag);
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
 
+// The number the regex `pattern`'s first group matches in `json`; NaN if none.
+double json_number(const std::string& json, const std::string& pattern);
+// The first number after "key": in `strata info MODEL --json` run in dir; NaN
+// if the command fails or has no such key.
+double info_number(const std::filesystem::path& dir, const std::string& model, const std::string& key);
+
 }  // namespace strata::test
 
 #define STRATA_SKIP_WITHOUT(path_var, relative)                                                     \
