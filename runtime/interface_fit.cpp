@@ -159,8 +159,12 @@ InterfaceFitStats fit_interface_vertices(TetModel& m, const std::vector<int32_t>
     // a quarter, then none, and its neighbours that moved are checked again,
     // until every star passes. Each round decides from the positions at its
     // start: the same model for any thread count.
-    std::vector<int32_t> index(static_cast<std::size_t>(nv), -1);  // into moves
-    for (std::size_t i = 0; i < moves.size(); ++i) index[moves[i].v] = static_cast<int32_t>(i);
+    // moves[index(x)] is x's move, or index(x) < 0 (moves are in vertex
+    // order; a search, not an array over every vertex: the lookups are few)
+    auto index = [&](int32_t x) -> std::ptrdiff_t {
+        const auto it = std::lower_bound(moves.begin(), moves.end(), x, [](const Move& a, int32_t y) { return a.v < y; });
+        return it != moves.end() && it->v == x ? it - moves.begin() : -1;
+    };
     std::vector<uint8_t> cut(moves.size(), 0);  // 0 full step, 1 half, 2 quarter, 3 none
     auto place = [&](std::size_t i) {
         const Move& mv = moves[i];
@@ -169,7 +173,10 @@ InterfaceFitStats fit_interface_vertices(TetModel& m, const std::vector<int32_t>
     };
     for (std::size_t i = 0; i < moves.size(); ++i) place(i);
     const Bounds b{std::cos(o.floor_deg * M_PI / 180), std::cos(o.ceiling_deg * M_PI / 180)};
-    auto as_cut = [&](int32_t x) { return index[x] >= 0 ? moves[index[x]].from : m.positions[x]; };
+    auto as_cut = [&](int32_t x) {
+        const std::ptrdiff_t i = index(x);
+        return i >= 0 ? moves[i].from : m.positions[x];
+    };
     auto now = [&](int32_t x) -> const Vec3& { return m.positions[x]; };
     std::vector<std::size_t> check(moves.size());
     for (std::size_t i = 0; i < moves.size(); ++i) check[i] = i;
@@ -200,7 +207,7 @@ InterfaceFitStats fit_interface_vertices(TetModel& m, const std::vector<int32_t>
             const int32_t v = moves[i].v;
             for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
                 for (int32_t x : m.tets[*t])
-                    if (x != v && index[x] >= 0 && cut[index[x]] < 3) again[index[x]] = 1;
+                    if (const std::ptrdiff_t j = x != v ? index(x) : -1; j >= 0 && cut[j] < 3) again[j] = 1;
         }
         for (std::size_t i = 0; i < moves.size(); ++i)
             if (again[i]) next.push_back(i), again[i] = 0;
