@@ -123,6 +123,28 @@ TEST(InterfaceFit, PutsTheSpheresTrianglesAcrossTheirSpheres) {
     }
 }
 
+TEST(InterfaceFit, FitsTheOctreeLatticesCoarsenedInterfacesToo) {
+    // mesher = adaptive with accuracy: interfaces across coarse BCC cells,
+    // whose chords are longer and lie further under the spheres
+    const SampledScene s = nested_layers(48);
+    const MaterialTable mt = table({"crust", "mantle", "core"});
+    LatticeOptions o = with_fit(false);
+    o.adaptive = true;
+    o.adaptive_accuracy = 0.2 * s.grid.h;
+    const TetModel cut = mesh_lattice(s, mt, o);
+    o.fit_interfaces = true;
+    LatticeStats st;
+    const TetModel fit = mesh_lattice(s, mt, o, &st);
+    ASSERT_EQ(st.adaptive_lattice, AdaptiveLattice::Octree);
+    ASSERT_EQ(fit.tets, cut.tets);
+    EXPECT_EQ(conformity_problems(fit), "");
+    const SphereError e0 = nested_sphere_error(cut), e1 = nested_sphere_error(fit);
+    // (measured: max 0.70, RMS 0.56, volume error 0.08 of the cut's: 4.1 % -> 0.33 %)
+    EXPECT_LT(e1.max, 0.85 * e0.max);
+    EXPECT_LT(e1.rms, 0.7 * e0.rms);
+    EXPECT_LT(nested_volume_error(fit), 0.2 * nested_volume_error(cut));
+}
+
 TEST(InterfaceFit, LeavesAPlaneWhereTheCutPutIt) {
     // chords of a plane are the plane: the fit's residuals vanish
     SampledScene s;
