@@ -108,9 +108,9 @@ struct LatticeOptions {
     // Move the vertices that lie on one level and one interface off it, by
     // the least-squares amount that puts their triangles across the level
     // set instead of under it (runtime/interface_fit.h). On the nested
-    // spheres at 30 cells: volume error 0.50 % -> 0.04 %, interface distance
+    // spheres at 30 cells: volume error 0.50 % -> 0.05 %, interface distance
     // -39 % (max) and -49 % (RMS); on the layered armadillo 8-13 % less RMS
-    // at 32-128 cells and 13-16 % adaptive at 144 (its largest errors sit at
+    // at 32-128 cells and 12-13 % adaptive at 144 (its largest errors sit at
     // features thinner than the lattice: bench/bench_adaptive.cpp). Costs
     // 5-9 % of `strata run`'s default pipeline on the spheres (4.7 ms of
     // 53 ms at 30 cells).

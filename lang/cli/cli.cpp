@@ -103,7 +103,7 @@ const char* kRunHelp =
     "  --no-fit             keep every interface vertex on its level set: by default they\n"
     "                       are moved off it so that the interface's triangles cross the\n"
     "                       level set instead of cutting under it (on curved interfaces\n"
-    "                       about half the distance and a fifth of the volume error)\n"
+    "                       about 0.6x the distance and a tenth of the volume error)\n"
     "  --lattice KIND       background lattice: bcc (default: 12 tets a cell, better shaped)\n"
     "                       or five (five tets a cube, 2.3x fewer tets at the same resolution);\n"
     "                       with mesher = adaptive, bisection (fewest tets) or octree (rounder\n"
