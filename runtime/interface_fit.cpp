@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "runtime/dihedral_score.h"
 #include "runtime/tet_index.h"
 
 namespace strata {
@@ -64,17 +65,10 @@ bool star_extremes(const TetModel& m, const Stars& stars, int32_t v, Position&& 
     for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) {
         Vec3 q[4];
         for (int i = 0; i < 4; ++i) q[i] = position(m.tets[*t][i]);
-        // outward face normals (unnormalised), as runtime/smoothing_tet_shape.h
-        const Vec3 B = q[1] - q[0], C = q[2] - q[0], D = q[3] - q[0];
-        const Vec3 n1 = cross(D, C), n2 = cross(B, D), n3 = cross(C, B), n0 = cross(q[2] - q[1], q[3] - q[1]);
-        if (!(-dot(B, n1) > 0)) return false;
-        const Vec3* n[4] = {&n0, &n1, &n2, &n3};
-        const double inv[4] = {1 / length(n0), 1 / length(n1), 1 / length(n2), 1 / length(n3)};
-        for (int i = 0; i < 4; ++i)
-            for (int j = i + 1; j < 4; ++j) {
-                const double c = -dot(*n[i], *n[j]) * (inv[i] * inv[j]);  // the cosine at the edge the faces share
-                cos_small = std::max(cos_small, c), cos_large = std::min(cos_large, c);
-            }
+        double cmin, cmax;
+        if (!(signed_volume(q[0], q[1], q[2], q[3]) > 0) || !dihedral_cosines(q[0], q[1], q[2], q[3], cmin, cmax))
+            return false;
+        cos_small = std::max(cos_small, cmax), cos_large = std::min(cos_large, cmin);
     }
     return true;
 }
