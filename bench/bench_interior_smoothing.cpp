@@ -12,6 +12,8 @@
 // ratio and tets outside 12..162 degrees; the moves; the smoothing's
 // seconds and their ratio to the sampling + meshing + repair before it.
 // BENCH_NO_FIT=1: meshed without LatticeOptions::fit_interfaces.
+// SW=n: n sweeps; BENCH_SETTLED=r: OdtSmoothingOptions::settled_radius_ratio
+// (1: every vertex on no interface is tried).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -91,8 +93,9 @@ int main(int argc, char** argv) {
         const double before_s = bench::seconds_since(t0);
         const Shape a = shape(m);
         OdtSmoothingOptions oo;
-    if (const char* x = std::getenv("SW")) oo.sweeps = std::atoi(x);
-    const OdtSmoothingStats st = smooth_interior_vertices(m, oo);
+        if (const char* x = std::getenv("SW")) oo.sweeps = std::atoi(x);
+        if (const char* x = std::getenv("BENCH_SETTLED")) oo.settled_radius_ratio = std::atof(x);
+        const OdtSmoothingStats st = smooth_interior_vertices(m, oo);
         const Shape b = shape(m);
         std::printf("| %-9s | %5d | %4.2f | %8d | %5.2f / %5.1f, %.3f / %.3f, %zu | %5.2f / %5.1f, %.3f / %.3f, %zu | %zu / %zu | %.3f | %.1f %% |\n",
                     which.c_str(), cells, acc, m.num_tets(), a.q.min_dihedral_deg, a.q.max_dihedral_deg,

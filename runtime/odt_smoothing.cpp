@@ -111,18 +111,19 @@ bool better_angles(const StarShape& now, const StarShape& was) {
 }
 
 // Tries the ODT position of v (full, half and quarter step); true if moved.
-// A star with a tet that is not positive stays as it is. `shapes` holds
+// A star with a tet that is not positive stays as it is, and so does one
+// whose worst radius ratio is `settled_rr` or more. `shapes` holds
 // every star tet's shape as the model stands (tet_shape of its positions,
 // so the same values a fresh evaluation gives) and is kept so on a move;
 // `scratch` holds a try's shapes until it is accepted.
-bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds, TetShape* shapes,
-                   std::vector<TetShape>& scratch) {
+bool smooth_vertex(TetModel& m, const Stars& stars, int32_t v, const Bounds& bounds, double settled_rr,
+                   TetShape* shapes, std::vector<TetShape>& scratch) {
     const Vec3 from = m.positions[v];
     Vec3 target;
     double volume = 0;
     const StarShape was =
         star_shape(stars, v, &bounds, [&](const int32_t* t) -> const TetShape& { return shapes[*t]; }, &target, &volume);
-    if (!was.valid || !(volume > 0)) return false;
+    if (!was.valid || !(volume > 0) || was.min_rr >= settled_rr) return false;
     // In a regular stretch of lattice (no cut next to it) the vertex is its
     // star's ODT point already, up to rounding: nothing to try.
     if (!(length(target - from) > 1e-6 * std::cbrt(volume))) return false;
@@ -185,23 +186,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
             }
     });
     const Stars& stars = m.topology();
-    // Greedy colouring: a vertex takes the smallest class none of the
-    // movable vertices sharing a tet with it has taken yet.
-    std::vector<int32_t> colour(static_cast<std::size_t>(nv), -1);
-    std::vector<std::vector<int32_t>> classes;
-    std::vector<uint32_t> used;  // used[c] == v + 1: class c is taken next to v
-    for (int32_t v = 0; v < nv; ++v) {
-        if (!movable[v]) continue;
-        ++st.candidates;
-        for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
-            for (int32_t x : m.tets[*t])
-                if (x != v && colour[x] >= 0) used[colour[x]] = static_cast<uint32_t>(v) + 1;
-        int32_t c = 0;
-        while (c < static_cast<int32_t>(classes.size()) && used[c] == static_cast<uint32_t>(v) + 1) ++c;
-        if (c == static_cast<int32_t>(classes.size())) classes.emplace_back(), used.push_back(0);
-        colour[v] = c;
-        classes[c].push_back(v);
-    }
+    for (int32_t v = 0; v < nv; ++v) st.candidates += movable[v] != 0;
     // A vertex is tried again only if some vertex of its star (itself
     // included) moved since its last try: moved_at / tried_at hold the step
     // (sweep * classes + class, from 1) of the last move / try. Classes run
@@ -241,6 +226,36 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
                 shapes[t] = TetShape{};  // in no movable vertex's star: never read
         }
     });
+    // A vertex whose star is settled already (its worst radius ratio at
+    // least options.settled_radius_ratio) or holds a tet that is not
+    // positive is left out from the start (no neighbour's move can mend the
+    // latter, whose star is not valid either).
+    std::vector<char> tryable(static_cast<std::size_t>(nv), 0);
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, nv, 2048), [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t v = r.begin(); v != r.end(); ++v) {
+            if (!movable[v]) continue;
+            double worst = INFINITY;
+            for (const int32_t* t = stars.begin(v); t != stars.end(v) && worst >= 0; ++t)
+                worst = shapes[*t].ok ? std::min(worst, shapes[*t].rr) : -1.0;
+            tryable[v] = worst >= 0 && worst < options.settled_radius_ratio;
+        }
+    });
+    // Greedy colouring: a vertex takes the smallest class none of the
+    // vertices to try sharing a tet with it has taken yet.
+    std::vector<int32_t> colour(static_cast<std::size_t>(nv), -1);
+    std::vector<std::vector<int32_t>> classes;
+    std::vector<uint32_t> used;  // used[c] == v + 1: class c is taken next to v
+    for (int32_t v = 0; v < nv; ++v) {
+        if (!tryable[v]) continue;
+        for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
+            for (int32_t x : m.tets[*t])
+                if (x != v && colour[x] >= 0) used[colour[x]] = static_cast<uint32_t>(v) + 1;
+        int32_t c = 0;
+        while (c < static_cast<int32_t>(classes.size()) && used[c] == static_cast<uint32_t>(v) + 1) ++c;
+        if (c == static_cast<int32_t>(classes.size())) classes.emplace_back(), used.push_back(0);
+        colour[v] = c;
+        classes[c].push_back(v);
+    }
     tbb::enumerable_thread_specific<std::vector<TetShape>> scratch;
     uint32_t step = 0;
     for (int s = 0; s < options.sweeps; ++s)
@@ -254,7 +269,7 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
                         const int32_t v = cls[i];
                         if (!worth_trying(v)) continue;
                         tried_at[v] = step;
-                        if (smooth_vertex(m, stars, v, bounds, shapes, buf)) moved_at[v] = step, ++n;
+                        if (smooth_vertex(m, stars, v, bounds, options.settled_radius_ratio, shapes, buf)) moved_at[v] = step, ++n;
                     }
                     return n;
                 },

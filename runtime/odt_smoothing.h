@@ -18,10 +18,12 @@
 // angle does not fall, the largest does not rise, the smallest radius ratio
 // does not fall, no more of them have a dihedral angle outside
 // [below_deg, above_deg] (the repair's bounds) and the mean radius ratio
-// rises: the model's extremes never get worse and no tet turns bad.
-// Vertices are processed in colour classes (no two of a class share a tet;
-// greedy colouring in vertex order), each class in parallel: the result
-// does not depend on the thread count.
+// rises: the model's extremes never get worse and no tet turns bad. A
+// vertex whose star is already round (settled_radius_ratio) as the
+// smoothing starts, or when its turn comes, is not tried.
+// The vertices to try are processed in colour classes (no two of a class
+// share a tet; greedy colouring in vertex order), each class in parallel:
+// the result does not depend on the thread count.
 #pragma once
 #include <cstddef>
 
@@ -34,6 +36,15 @@ struct OdtSmoothingOptions {
     // a second adds 10-40 % of the first one's for about as much time again).
     int sweeps = 1;
     double below_deg = 12, above_deg = 162;
+    // A vertex whose star's worst tet has at least this radius ratio is
+    // left where it is: such stars hold no angle near the bounds, and
+    // moving them is most of the tries for little of the gain (the spheres
+    // at 30 cells: 68 % of the tries, 2.6 % of the radius ratio gained;
+    // the mean radius ratio the same to three digits on the spheres at 30
+    // and 40 cells and the armadillo at 36, 48 and 144 adaptive, for
+    // a quarter less smoothing time; bench/bench_interior_smoothing.cpp).
+    // 1 or more: every vertex is tried.
+    double settled_radius_ratio = 0.8;
     // Measure the mean radius ratio before and after (the stats' two
     // fields; 0 otherwise): two passes over every tet, 15 % of the
     // smoothing's time on the 193 k tets of the spheres at 30 cells.

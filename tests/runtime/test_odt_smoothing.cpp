@@ -12,6 +12,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <string>
 
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_check.h"
@@ -113,25 +114,12 @@ struct ReferenceSweep {
     std::size_t moves = 0;
 };
 
-ReferenceSweep reference_sweep(TetModel m, double below_deg = 12, double above_deg = 162) {
+ReferenceSweep reference_sweep(TetModel m, double settled_rr, double below_deg = 12, double above_deg = 162) {
     const int32_t nv = m.num_vertices();
     std::vector<std::vector<int32_t>> star(static_cast<std::size_t>(nv));
     for (int32_t t = 0; t < m.num_tets(); ++t)
         for (int32_t x : m.tets[t]) star[x].push_back(t);
     const std::set<int32_t> fixed = interface_vertices(m);
-    std::vector<int> colour(static_cast<std::size_t>(nv), -1);
-    int classes = 0;
-    for (int32_t v = 0; v < nv; ++v) {
-        if (star[v].empty() || fixed.count(v)) continue;
-        std::set<int> taken;
-        for (int32_t t : star[v])
-            for (int32_t x : m.tets[t])
-                if (x != v && colour[x] >= 0) taken.insert(colour[x]);
-        int c = 0;
-        while (taken.count(c)) ++c;
-        colour[v] = c;
-        classes = std::max(classes, c + 1);
-    }
     const double cos_below = std::cos(below_deg * M_PI / 180), cos_above = std::cos(above_deg * M_PI / 180);
     struct Measure {
         bool valid = true;
@@ -161,6 +149,22 @@ ReferenceSweep reference_sweep(TetModel m, double below_deg = 12, double above_d
         if (s.vol6 > 0) s.odt = sum / s.vol6;
         return s;
     };
+    std::vector<int> colour(static_cast<std::size_t>(nv), -1);
+    int classes = 0;
+    for (int32_t v = 0; v < nv; ++v) {
+        if (star[v].empty() || fixed.count(v)) continue;
+        // a star settled as the sweep starts, or not valid, is not tried
+        const Measure start = measure(v, m.positions[v]);
+        if (!start.valid || start.min_rr >= settled_rr) continue;
+        std::set<int> taken;
+        for (int32_t t : star[v])
+            for (int32_t x : m.tets[t])
+                if (x != v && colour[x] >= 0) taken.insert(colour[x]);
+        int c = 0;
+        while (taken.count(c)) ++c;
+        colour[v] = c;
+        classes = std::max(classes, c + 1);
+    }
     ReferenceSweep out;
     for (int c = 0; c < classes; ++c)
         for (int32_t v = 0; v < nv; ++v) {
@@ -168,7 +172,9 @@ ReferenceSweep reference_sweep(TetModel m, double below_deg = 12, double above_d
             const Vec3 from = m.positions[v];
             const Measure was = measure(v, from);
             const double volume = was.vol6 / 6;
-            if (!was.valid || !(volume > 0) || !(length(was.odt - from) > 1e-6 * std::cbrt(volume))) continue;
+            if (!was.valid || !(volume > 0) || was.min_rr >= settled_rr ||
+                !(length(was.odt - from) > 1e-6 * std::cbrt(volume)))
+                continue;
             for (double step : {1.0, 0.5, 0.25}) {
                 const Vec3 p = from + (was.odt - from) * step;
                 const Measure now = measure(v, p);
@@ -186,19 +192,27 @@ ReferenceSweep reference_sweep(TetModel m, double below_deg = 12, double above_d
 }
 
 TEST(OdtSmoothing, MakesTheMovesItsRuleDefinesWithEveryStarMeasuredAfresh) {
-    for (int cells : {16, 20}) {
-        const TetModel lattice = mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), quiet_lattice());
-        const ReferenceSweep ref = reference_sweep(lattice);
-        TetModel m = lattice;
-        const OdtSmoothingStats st = smooth_interior_vertices(m);
-        ASSERT_GT(ref.moves, 100u) << cells << " cells";
-        EXPECT_EQ(st.moves, ref.moves) << cells << " cells";
-        ASSERT_EQ(m.positions.size(), ref.model.positions.size());
-        std::size_t differ = 0;
-        for (std::size_t v = 0; v < m.positions.size(); ++v)
-            differ += m.positions[v].x != ref.model.positions[v].x || m.positions[v].y != ref.model.positions[v].y ||
-                      m.positions[v].z != ref.model.positions[v].z;
-        EXPECT_EQ(differ, 0u) << cells << " cells";
+    // at the default threshold for settled stars, and with every star tried
+    // (1: no star's worst radius ratio reaches it)
+    for (const double settled : {OdtSmoothingOptions{}.settled_radius_ratio, 1.0}) {
+        for (int cells : {16, 20}) {
+            const TetModel lattice =
+                mesh_lattice(nested_layers(cells), table({"crust", "mantle", "core"}), quiet_lattice());
+            const ReferenceSweep ref = reference_sweep(lattice, settled);
+            TetModel m = lattice;
+            OdtSmoothingOptions o;
+            o.settled_radius_ratio = settled;
+            const OdtSmoothingStats st = smooth_interior_vertices(m, o);
+            const std::string at = std::to_string(cells) + " cells, settled at " + std::to_string(settled);
+            ASSERT_GT(ref.moves, 100u) << at;
+            EXPECT_EQ(st.moves, ref.moves) << at;
+            ASSERT_EQ(m.positions.size(), ref.model.positions.size());
+            std::size_t differ = 0;
+            for (std::size_t v = 0; v < m.positions.size(); ++v)
+                differ += m.positions[v].x != ref.model.positions[v].x ||
+                          m.positions[v].y != ref.model.positions[v].y || m.positions[v].z != ref.model.positions[v].z;
+            EXPECT_EQ(differ, 0u) << at;
+        }
     }
 }
 
