@@ -6,8 +6,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 
 #include "runtime/dihedral_score.h"
 #include "runtime/tet_index.h"
@@ -174,20 +176,52 @@ InterfaceFitStats fit_interface_vertices(TetModel& m, const std::vector<int32_t>
     auto now = [&](int32_t x) -> const Vec3& { return m.positions[x]; };
     std::vector<std::size_t> check(moves.size());
     for (std::size_t i = 0; i < moves.size(); ++i) check[i] = i;
+    // Each round measures every tet of the stars it checks once (a tet is
+    // in two of them on average): kWithin if it is positive with every
+    // dihedral angle within the bounds, kOutside if positive but outside,
+    // kBad if not positive; kPending marks the tets to measure. A star of
+    // kWithin tets only passes; one with a kBad tet fails; the others are
+    // measured as a whole, now and as cut (rare: none on the spheres).
+    enum : uint8_t { kUnused = 0, kPending, kWithin, kOutside, kBad };
+    std::vector<uint8_t> status(m.tets.size(), kUnused);
     std::vector<char> fails, again(moves.size(), 0);
     while (!check.empty()) {
         fails.assign(check.size(), 0);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, check.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t k = r.begin(); k != r.end(); ++k) {
                 const int32_t v = moves[check[k]].v;
-                double cs, cl, ws, wl;
-                if (!star_extremes(m, stars, v, now, cs, cl)) {
+                for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t)
+                    std::atomic_ref<uint8_t>(status[*t]).store(kPending, std::memory_order_relaxed);
+            }
+        });
+        tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), [&](const tbb::blocked_range<int32_t>& r) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                if (status[t] != kPending) continue;
+                const Tet& T = m.tets[t];
+                const Vec3 &p0 = m.positions[T[0]], &p1 = m.positions[T[1]], &p2 = m.positions[T[2]],
+                           &p3 = m.positions[T[3]];
+                double cmin, cmax;
+                if (!(signed_volume(p0, p1, p2, p3) > 0) || !dihedral_cosines(p0, p1, p2, p3, cmin, cmax))
+                    status[t] = kBad;
+                else
+                    status[t] = cmax <= b.cos_floor && cmin >= b.cos_ceiling ? kWithin : kOutside;
+            }
+        });
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, check.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                const int32_t v = moves[check[k]].v;
+                uint8_t worst = kWithin;
+                for (const int32_t* t = stars.begin(v); t != stars.end(v); ++t) worst = std::max(worst, status[*t]);
+                if (worst == kWithin) continue;
+                if (worst == kBad) {
                     fails[k] = 1;
-                } else if (!(cs <= b.cos_floor && cl >= b.cos_ceiling)) {
-                    // outside the bounds: only if no worse than the star as cut
-                    fails[k] = !star_extremes(m, stars, v, as_cut, ws, wl) || cs > std::max(ws, b.cos_floor) ||
-                               cl < std::min(wl, b.cos_ceiling);
+                    continue;
                 }
+                // outside the bounds: only if no worse than the star as cut
+                double cs, cl, ws, wl;
+                star_extremes(m, stars, v, now, cs, cl);
+                fails[k] = !star_extremes(m, stars, v, as_cut, ws, wl) || cs > std::max(ws, b.cos_floor) ||
+                           cl < std::min(wl, b.cos_ceiling);
             }
         });
         std::vector<std::size_t> next;

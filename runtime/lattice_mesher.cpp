@@ -1261,6 +1261,7 @@ void Mesher::fit_interfaces(TetModel& model) {
         [this](int32_t level, const Vec3& p, Vec3& g, double h[6]) { return level_residual(level, p, g, h); });
     st_.interface_fit_candidates = fs.candidates;
     st_.interface_fit_moved = fs.moved;
+    st_.interface_fit_seconds = fs.seconds;
     std::vector<int32_t>().swap(level_of_);
 }
 

@@ -144,6 +144,7 @@ struct LatticeStats {
     std::size_t warp_refused_other_level = 0;
     std::size_t peak_tets = 0;        // before dropping air
     std::size_t interface_fit_candidates = 0, interface_fit_moved = 0;  // fit_interfaces: vertices fitted / moved
+    double interface_fit_seconds = 0;
     // Adaptive: the smallest accuracy (field units) any level or material
     // is held to; 0 when some interface stays at the lattice spacing
     // (accuracy 0), and on the uniform lattices. > 0: every interface may
