@@ -1197,7 +1197,8 @@ TetModel Mesher::assemble() {
     for (MaterialId m : model.tet_material)
         if (m < 0 || m >= model.materials.size())
             throw RuntimeError(ErrorKind::Internal, "material id " + std::to_string(m) + " is not in the material table");
-    model.rebuild_adjacency();
+    // the boundary's normals after the fit, which moves boundary vertices
+    model.rebuild_adjacency(/*render_data=*/false);
     model.set_default_colors();
     return model;
 }
@@ -1311,6 +1312,7 @@ TetModel Mesher::run(LatticeStats* stats) {
     TetModel model = assemble();
     model.lattice_spacing = g_.h;
     if (opt_.fit_interfaces) fit_interfaces(model);
+    model.update_render_data();
     progress_.reset();
     st_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats) *stats = st_;

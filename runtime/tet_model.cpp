@@ -55,7 +55,7 @@ Box TetModel::bounds() const {
     return b;
 }
 
-void TetModel::rebuild_adjacency() {
+void TetModel::rebuild_adjacency(bool render_data) {
     // Each face is matched at its smallest vertex: that vertex gathers the
     // faces it owns from its incident tets and pairs those with the same
     // other two vertices. Every face slot is written by exactly
@@ -121,10 +121,10 @@ void TetModel::rebuild_adjacency() {
             }
         }
     });
-    rebuild_boundary();
+    rebuild_boundary(render_data);
 }
 
-void TetModel::rebuild_boundary() {
+void TetModel::rebuild_boundary(bool render_data) {
     // blocks counted in parallel, filled in order: same list for any thread count
     const std::size_t block = 16384, nb = (tets.size() + block - 1) / block;
     std::vector<std::size_t> start(nb + 1, 0);
@@ -148,7 +148,7 @@ void TetModel::rebuild_boundary() {
                     for (int k = 0; k < 3; ++k) bt.v[k] = tets[t][kTetFaces[f][k]];
                 }
     });
-    update_render_data();
+    if (render_data) update_render_data();
     invalidate_geometry();
 }
 

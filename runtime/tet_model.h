@@ -95,9 +95,12 @@ public:
     // --- derived data -----------------------------------------------------
     // Recomputes neighbours (faces matched through a vertex-to-tet index) and
     // the boundary triangles with their render data. Parallel, deterministic.
-    void rebuild_adjacency();
+    // render_data false leaves the triangles' normals and uvs unset, for a
+    // caller that moves boundary vertices next and then calls
+    // update_render_data() itself (the lattice mesher, which fits them).
+    void rebuild_adjacency(bool render_data = true);
     // Recomputes `boundary` from `neighbors` (faces with kNoNeighbor).
-    void rebuild_boundary();
+    void rebuild_boundary(bool render_data = true);
     // Shading normals (angle weighted, split at creases over 60 degrees) and
     // box-projected uvs of the boundary triangles.
     void update_render_data();

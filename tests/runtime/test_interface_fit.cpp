@@ -200,5 +200,30 @@ TEST(InterfaceFit, IsTheSameForAnyThreadCount) {
     EXPECT_LT(nested_volume_error(all), 0.5 * nested_volume_error(mesh_lattice(s, mt, with_fit(false))));
 }
 
+// The boundary triangles' shading normals are the fitted surface's: each
+// corner's normal lies within the 60-degree crease bound of its face as the
+// model stands (the outer sphere has no crease, so none is split), and the
+// normals are what update_render_data() gives for the final positions
+// (before session 15 they were the cut's, computed before the fit moved
+// the outer boundary's vertices).
+TEST(InterfaceFit, TheBoundarysNormalsAreTheFittedSurfaces) {
+    const TetModel m = mesh_lattice(nested_layers(16), table({"crust", "mantle", "core"}), with_fit(true));
+    ASSERT_FALSE(m.boundary.empty());
+    TetModel fresh = m;
+    fresh.update_render_data();
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < m.boundary.size(); ++i) {
+        const BoundaryTriangle& b = m.boundary[i];
+        const Vec3 &p0 = m.positions[b.v[0]], &p1 = m.positions[b.v[1]], &p2 = m.positions[b.v[2]];
+        const Vec3 face = normalize(cross(p1 - p0, p2 - p0));
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 n{b.normal[k][0], b.normal[k][1], b.normal[k][2]};
+            EXPECT_GT(dot(n, face), 0.5) << "triangle " << i << " corner " << k;
+            for (int c = 0; c < 3; ++c) differ += b.normal[k][c] != fresh.boundary[i].normal[k][c];
+        }
+    }
+    EXPECT_EQ(differ, 0u);
+}
+
 }  // namespace
 }  // namespace strata::test
