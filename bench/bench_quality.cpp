@@ -295,17 +295,18 @@ long run_cgal_rows(const std::string& name, std::size_t target, double volume, c
 }
 
 // The rest of `strata run`'s default pipeline after the lattice: repair
-// (12..162 degrees, 0.05 h; its setup only where nothing is bad) and the
+// (12..162 degrees, 0.05 h; only where the scan finds a bad tet) and the
 // smoothing of the vertices on no interface. BENCH_PIPELINE=mesher leaves
 // them out of the repeated runs below (sampling and meshing only, as before
 // session 11).
 void finish_as_strata_run(TetModel& m, double h) {
     if (const char* p = std::getenv("BENCH_PIPELINE"); p && std::string(p) == "mesher") return;
     const ImproveOptions io = default_repair_options(h);
-    repair_with_tolerance_ladder(m, io, io.interface_tolerance);
+    TetShapeScan scan = scan_tet_shapes(m, io.repair_below_dihedral_deg, io.repair_above_dihedral_deg);
+    if (scan.bad() > 0) repair_with_tolerance_ladder(m, io, io.interface_tolerance);
     OdtSmoothingOptions so;
     so.measure_radius_ratio = false;  // as `strata run` smooths (it measures only for -v)
-    smooth_interior_vertices(m, so);
+    smooth_interior_vertices(m, so, std::move(scan));
 }
 
 // BENCH_REPEAT=n: after the search, the default pipeline (`rerun`: its

@@ -72,6 +72,21 @@ double DihedralScore::score(const Vec3& a, const Vec3& b, const Vec3& c, const V
     return from_extremes(std::acos(cmax) * kDeg, std::acos(cmin) * kDeg);
 }
 
+BadTetTest::BadTetTest(double below_deg, double above_deg)
+    : score{below_deg, above_deg},
+      cos_below(std::cos(below_deg * M_PI / 180)),
+      cos_above(std::cos(above_deg * M_PI / 180)) {}
+
+bool BadTetTest::bad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& cmin, double& cmax) const {
+    cmin = -1, cmax = 1;  // a degenerate face: 180 and 0 degrees
+    if (dihedral_cosines(a, b, c, d, cmin, cmax)) cmin = std::clamp(cmin, -1.0, 1.0), cmax = std::clamp(cmax, -1.0, 1.0);
+    if (!(signed_volume(a, b, c, d) > 0)) return true;
+    if (cmax > cos_below + kSlack || cmin < cos_above - kSlack) return true;
+    if (cmax >= cos_below - kSlack || cmin <= cos_above + kSlack)
+        return score.from_extremes(std::acos(cmax) * kDeg, std::acos(cmin) * kDeg) < score.below_deg;
+    return false;
+}
+
 double DihedralScore::from_extremes(double min_deg, double max_deg) const {
     const double k = below_deg / std::max(1e-9, 180.0 - above_deg);
     return std::max(0.0, std::min(min_deg, k * (180.0 - max_deg)));

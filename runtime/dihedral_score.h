@@ -23,6 +23,22 @@ struct DihedralScore {
     double from_extremes(double min_deg, double max_deg) const;
 };
 
+// The repair's test of one tet (scan_dihedrals counts by it): bad if it is
+// not positive, or if one of its dihedral angles lies outside
+// [below_deg, above_deg]. Decided on the cosines of its extreme angles
+// against the bounds' cosines; only within `kSlack` of a bound by the
+// score's two acos (exactly as DihedralScore::from_extremes decides: the
+// same count, a third of the time).
+struct BadTetTest {
+    static constexpr double kSlack = 1e-9;  // in cosine; rounding is 1e-16
+    DihedralScore score;
+    double cos_below, cos_above;
+    BadTetTest(double below_deg, double above_deg);
+    // cmin / cmax: the cosines of the largest and smallest angle, clamped
+    // (-1 and 1 for a degenerate face).
+    bool bad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double& cmin, double& cmax) const;
+};
+
 // The extreme cosines -n_i . n_j of a tet's six dihedral angles, from its
 // unit face normals: cmax is the smallest angle's, cmin the largest's (not
 // clamped to [-1, 1]); false if a face is degenerate.

@@ -218,17 +218,8 @@ ImproveStats repair_with_tolerance_ladder(const TetModel& input, TetModel& out, 
 }
 
 DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options, bool stop_at_bad) {
-    DihedralScore score;
-    score.below_deg = options.repair_below_dihedral_deg;
-    score.above_deg = options.repair_above_dihedral_deg;
-    const double below = options.repair_below_dihedral_deg;
-    // Cosines, not angles: a tet is tested against the bounds' cosines and
-    // takes the two acos of its score only within `slack` of one (then
-    // exactly as score.from_extremes decides it: the same count), and the
-    // model's extremes are the acos of the extreme cosines (acos decreases).
-    // Two acos a tet were a third of the scan's time.
-    const double cos_below = std::cos(score.below_deg * M_PI / 180), cos_above = std::cos(score.above_deg * M_PI / 180);
-    const double slack = 1e-9;  // in cosine; rounding is 1e-16
+    // the model's extremes are the acos of the extreme cosines (acos decreases)
+    const BadTetTest test(options.repair_below_dihedral_deg, options.repair_above_dihedral_deg);
     auto degrees = [](double c) { return std::acos(c) * (180 / M_PI); };
     struct Acc {
         std::size_t bad = 0;
@@ -243,18 +234,9 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
             if (stop_at_bad && found.load(std::memory_order_relaxed)) return a;
             for (int32_t t = r.begin(); t != r.end(); ++t) {
                 const Tet& k = model.tets[t];
-                const Vec3 &p0 = model.positions[k[0]], &p1 = model.positions[k[1]], &p2 = model.positions[k[2]],
-                           &p3 = model.positions[k[3]];
-                double cmin = -1, cmax = 1;  // a degenerate face: 180 and 0 degrees
-                if (dihedral_cosines(p0, p1, p2, p3, cmin, cmax))
-                    cmin = std::clamp(cmin, -1.0, 1.0), cmax = std::clamp(cmax, -1.0, 1.0);
-                bool bad = !(signed_volume(p0, p1, p2, p3) > 0);  // counts: repair refuses such a model
-                if (!bad) {
-                    if (cmax > cos_below + slack || cmin < cos_above - slack) bad = true;
-                    else if (cmax >= cos_below - slack || cmin <= cos_above + slack)
-                        bad = score.from_extremes(degrees(cmax), degrees(cmin)) < below;
-                }
-                a.bad += bad;
+                double cmin, cmax;
+                a.bad += test.bad(model.positions[k[0]], model.positions[k[1]], model.positions[k[2]],
+                                  model.positions[k[3]], cmin, cmax);
                 a.cmin = std::min(a.cmin, cmin);
                 a.cmax = std::max(a.cmax, cmax);
             }
@@ -271,7 +253,7 @@ DihedralScan scan_dihedrals(const TetModel& model, const ImproveOptions& options
     s.bad = acc.bad;
     if (model.tets.empty() || (stop_at_bad && s.bad)) return s;
     s.min_deg = degrees(acc.cmax), s.max_deg = degrees(acc.cmin);
-    s.min_score = score.from_extremes(s.min_deg, s.max_deg);
+    s.min_score = test.score.from_extremes(s.min_deg, s.max_deg);
     return s;
 }
 

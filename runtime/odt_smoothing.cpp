@@ -12,8 +12,10 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
+#include "runtime/dihedral_score.h"
 #include "runtime/huge_pages.h"
 #include "runtime/model_check.h"
 #include "runtime/smoothing_tet_shape.h"
@@ -159,9 +161,96 @@ double mean_radius_ratio(const TetModel& m) {
     return sum / m.num_tets();
 }
 
+// Raw storage for every tet's shape, advised and prefaulted (fresh pages
+// fault slowly on the benchmark machines: huge_pages.h) and written once by
+// the pass that fills it: clearing a vector first cost a tenth of the
+// smoothing, a constructor loop over fresh pages doubled it (measured).
+// TetShape is an aggregate, so operator new's storage holds its objects
+// implicitly.
+struct ShapeStore {
+    TetShape* data = nullptr;
+    std::size_t size = 0;
+    explicit ShapeStore(std::size_t n) : data(static_cast<TetShape*>(::operator new(n * sizeof(TetShape)))), size(n) {
+        advise_huge_pages(data, n * sizeof(TetShape));
+        prefault_pages(data, n * sizeof(TetShape));
+    }
+    ~ShapeStore() { ::operator delete(data); }
+    ShapeStore(const ShapeStore&) = delete;
+    ShapeStore& operator=(const ShapeStore&) = delete;
+};
+
+}  // namespace
+
+struct TetShapeScan::Store : ShapeStore {
+    using ShapeStore::ShapeStore;
+};
+
+TetShapeScan::TetShapeScan() = default;
+TetShapeScan::~TetShapeScan() { delete store_; }
+TetShapeScan::TetShapeScan(TetShapeScan&& o) noexcept : store_(o.store_), bad_(o.bad_) { o.store_ = nullptr; }
+TetShapeScan& TetShapeScan::operator=(TetShapeScan&& o) noexcept {
+    if (this != &o) {
+        delete store_;
+        store_ = o.store_, bad_ = o.bad_;
+        o.store_ = nullptr;
+    }
+    return *this;
+}
+
+TetShapeScan scan_tet_shapes(const TetModel& m, double below_deg, double above_deg) {
+    TetShapeScan scan;
+    const std::size_t ntets = m.tets.size();
+    if (ntets == 0) return scan;
+    auto store = std::make_unique<TetShapeScan::Store>(ntets);
+    TetShape* const shapes = store->data;
+    const BadTetTest test(below_deg, above_deg);
+    // A tet clearly inside the bounds by its shape's cosines (computed in
+    // another order than dihedral_cosines', so 1e-15 apart at most) and
+    // clearly positive (a radius ratio over 1e-6) is not bad by the test;
+    // the rest are tested as scan_dihedrals tests them: the same count.
+    const double margin = 2 * BadTetTest::kSlack;
+    std::atomic<bool> found{false};
+    const std::size_t bad = tbb::parallel_reduce(
+        tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), std::size_t(0),
+        [&](const tbb::blocked_range<int32_t>& r, std::size_t n) {
+            if (found.load(std::memory_order_relaxed)) return n;
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                const Tet& T = m.tets[t];
+                const Vec3 &a = m.positions[T[0]], &b = m.positions[T[1]], &c = m.positions[T[2]], &d = m.positions[T[3]];
+                const TetShape k = shapes[t] = tet_shape(a, b, c, d);
+                if (k.ok && k.rr > 1e-6 && k.cos_small < test.cos_below - margin && k.cos_large > test.cos_above + margin)
+                    continue;
+                double cmin, cmax;
+                n += test.bad(a, b, c, d, cmin, cmax);
+            }
+            if (n) found.store(true, std::memory_order_relaxed);
+            return n;
+        },
+        std::plus<std::size_t>());
+    scan.bad_ = bad;
+    if (bad == 0) scan.store_ = store.release();
+    return scan;
+}
+
+namespace {
+
+OdtSmoothingStats smooth(TetModel& m, const OdtSmoothingOptions& options, ShapeStore* scanned);
+
 }  // namespace
 
 OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOptions& options) {
+    return smooth(m, options, nullptr);
+}
+
+OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOptions& options, TetShapeScan&& scan) {
+    std::unique_ptr<TetShapeScan::Store> store(std::exchange(scan.store_, nullptr));
+    if (store && store->size != m.tets.size()) store.reset();  // not this model's
+    return smooth(m, options, store.get());
+}
+
+namespace {
+
+OdtSmoothingStats smooth(TetModel& m, const OdtSmoothingOptions& options, ShapeStore* scanned) {
     const auto t0 = std::chrono::steady_clock::now();
     OdtSmoothingStats st;
     if (m.neighbors.size() != m.tets.size()) m.rebuild_adjacency();
@@ -200,32 +289,24 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
         return false;
     };
     const Bounds bounds{std::cos(options.below_deg * M_PI / 180), std::cos(options.above_deg * M_PI / 180)};
-    // Each tet of a movable vertex's star measured once here, not once for
-    // every movable vertex of it at its first try (a third of the work,
-    // measured); a move writes its star's new shapes back. The vertices of
-    // a class share no tet, so no tet is written while another thread reads it.
-    // The shapes in raw storage, advised and prefaulted (fresh pages fault
-    // slowly on the benchmark machines: huge_pages.h) and written once by
-    // the pass below: clearing a vector first cost a tenth of the smoothing,
-    // a constructor loop over fresh pages doubled it (measured). TetShape is
-    // an aggregate, so operator new's storage holds its objects implicitly.
-    const std::size_t ntets = m.tets.size();
-    struct Release {
-        void operator()(TetShape* p) const { ::operator delete(p); }
-    };
-    const std::unique_ptr<TetShape, Release> store(static_cast<TetShape*>(::operator new(ntets * sizeof(TetShape))));
-    TetShape* const shapes = store.get();
-    advise_huge_pages(shapes, ntets * sizeof(TetShape));
-    prefault_pages(shapes, ntets * sizeof(TetShape));
-    tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), [&](const tbb::blocked_range<int32_t>& r) {
-        for (int32_t t = r.begin(); t != r.end(); ++t) {
-            const Tet& T = m.tets[t];
-            if (movable[T[0]] || movable[T[1]] || movable[T[2]] || movable[T[3]])
-                shapes[t] = tet_shape(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
-            else
-                shapes[t] = TetShape{};  // in no movable vertex's star: never read
-        }
-    });
+    // Each tet of a movable vertex's star measured once here (or by the
+    // scan), not once for every movable vertex of it at its first try (a
+    // third of the work, measured); a move writes its star's new shapes
+    // back. The vertices of a class share no tet, so no tet is written while
+    // another thread reads it.
+    std::unique_ptr<ShapeStore> own;
+    if (!scanned) own = std::make_unique<ShapeStore>(m.tets.size());
+    TetShape* const shapes = scanned ? scanned->data : own->data;
+    if (!scanned)
+        tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_tets(), 4096), [&](const tbb::blocked_range<int32_t>& r) {
+            for (int32_t t = r.begin(); t != r.end(); ++t) {
+                const Tet& T = m.tets[t];
+                if (movable[T[0]] || movable[T[1]] || movable[T[2]] || movable[T[3]])
+                    shapes[t] = tet_shape(m.positions[T[0]], m.positions[T[1]], m.positions[T[2]], m.positions[T[3]]);
+                else
+                    shapes[t] = TetShape{};  // in no movable vertex's star: never read
+            }
+        });
     // A vertex whose star is settled already (its worst radius ratio at
     // least options.settled_radius_ratio) or holds a tet that is not
     // positive is left out from the start (no neighbour's move can mend the
@@ -281,4 +362,5 @@ OdtSmoothingStats smooth_interior_vertices(TetModel& m, const OdtSmoothingOption
     return st;
 }
 
+}  // namespace
 }  // namespace strata

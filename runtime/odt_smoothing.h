@@ -62,4 +62,34 @@ struct OdtSmoothingStats {
 // first if the model has none).
 OdtSmoothingStats smooth_interior_vertices(TetModel& model, const OdtSmoothingOptions& options = {});
 
+// Every tet's shape as the smoothing measures it, taken in one pass with
+// the count of bad tets by the repair's test (dihedral_score.h's
+// BadTetTest, as scan_dihedrals counts): for `strata run`, which asks
+// whether to repair before it smooths, and where nothing is bad smooths
+// from these shapes instead of measuring every tet a second time (a pass
+// of 3 ms on the 193 k tets of the spheres at 30 cells). Stops early once
+// a tet is bad (then only bad() > 0 is meaningful, and the shapes are
+// not kept). Valid for the model as scanned only.
+class TetShapeScan {
+public:
+    TetShapeScan();
+    ~TetShapeScan();
+    TetShapeScan(TetShapeScan&&) noexcept;
+    TetShapeScan& operator=(TetShapeScan&&) noexcept;
+    std::size_t bad() const { return bad_; }
+
+private:
+    friend TetShapeScan scan_tet_shapes(const TetModel&, double, double);
+    friend OdtSmoothingStats smooth_interior_vertices(TetModel&, const OdtSmoothingOptions&, TetShapeScan&&);
+    struct Store;
+    Store* store_ = nullptr;  // every tet's shape, or null
+    std::size_t bad_ = 0;
+};
+TetShapeScan scan_tet_shapes(const TetModel& model, double below_deg, double above_deg);
+
+// The same smoothing (the same model, byte for byte), from the shapes of
+// a scan of this model as it stands; a scan that found a bad tet holds no
+// shapes, and then the smoothing measures the tets itself.
+OdtSmoothingStats smooth_interior_vertices(TetModel& model, const OdtSmoothingOptions& options, TetShapeScan&& scan);
+
 }  // namespace strata

@@ -65,7 +65,8 @@ private:
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
-    void smooth_free_vertices(TetModel& model, const std::string& name);
+    // scan: of this model, if it was scanned (shapes measured once)
+    void smooth_free_vertices(TetModel& model, const std::string& name, TetShapeScan&& scan = {});
     void warn_thin_layers(const Scene& scene, double h, bool adaptive);
     void warn_hidden_features(const LatticeStats& stats, const MaterialTable& materials, double h, bool adaptive);
 
@@ -281,11 +282,11 @@ void report_bad_tets(const TetModel& model, const std::string& name, double h, b
 // Every model but one kept as cut (--no-repair) ends with its vertices on
 // no interface smoothed (runtime/odt_smoothing.h): rounder tets next to the
 // cuts, the interfaces and volumes exactly as they are.
-void Realizer::smooth_free_vertices(TetModel& model, const std::string& name) {
+void Realizer::smooth_free_vertices(TetModel& model, const std::string& name, TetShapeScan&& scan) {
     OdtSmoothingOptions o;
     o.below_deg = kGoodMinDihedralDeg, o.above_deg = kGoodMaxDihedralDeg;
     o.measure_radius_ratio = options_.verbosity > 1;  // only -v reports it
-    const OdtSmoothingStats st = smooth_interior_vertices(model, o);
+    const OdtSmoothingStats st = smooth_interior_vertices(model, o, std::move(scan));
     if (options_.verbosity > 1) {
         char note[200];
         std::snprintf(note, sizeof note,
@@ -344,13 +345,15 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         ImproveOptions o = default_repair_options(h);
         o.progress = options_.verbosity > 0;
         // Nothing bad (the warped lattice often leaves nothing): no copy,
-        // no repair, no check; the model is what repair would leave.
-        // (only whether any tet is bad is read: the scan stops at the first)
-        const DihedralScan scan = scan_dihedrals(model, o, /*stop_at_bad=*/true);
+        // no repair, no check; the model is what repair would leave, and the
+        // smoothing starts from the scan's shapes. (only whether any tet is
+        // bad is read: the scan stops at the first)
+        TetShapeScan scan = scan_tet_shapes(model, o.repair_below_dihedral_deg, o.repair_above_dihedral_deg);
+        const bool bad = scan.bad() > 0;
         ImproveStats stats;
         bool conforming = true;
         TetModel repaired;
-        if (scan.bad > 0) {
+        if (bad) {
             // into `repaired`: the rungs start from `model`, kept to fall back on
             stats = guarded(node.range, [&] {
                 return repair_with_tolerance_ladder(model, repaired, o, coarsened_repair_tolerance(min_accuracy, h));
@@ -360,7 +363,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         if (!conforming) {
             strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
         } else {
-            if (scan.bad > 0) model = std::move(repaired);
+            if (bad) model = std::move(repaired);
             if (options_.verbosity > 1)
                 report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
                             " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
@@ -378,7 +381,7 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
                                  ? ", then a second pass at " + lang::number_text(stats.second_pass_tolerance) + " h"
                                  : std::string()) +
                             "), " + std::to_string(stats.seconds) + " s");
-            smooth_free_vertices(model, name);
+            smooth_free_vertices(model, name, bad ? TetShapeScan{} : std::move(scan));
             if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
         }
     }

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "runtime/lattice_mesher.h"
+#include "runtime/mesh_improve.h"
 #include "runtime/model_check.h"
 #include "runtime/odt_smoothing.h"
 #include "runtime/smoothing_tet_shape.h"
@@ -260,6 +261,70 @@ TEST(OdtSmoothing, MovesADisplacedCentreTowardsItsSymmetricPosition) {
     EXPECT_LT(length(m.positions[0]), 0.5 * d0);
     EXPECT_GT(measure_quality(m).mean_radius_ratio, rr0);
     for (int v = 1; v < 7; ++v) EXPECT_EQ(length(m.positions[v]), 1.0);
+}
+
+// scan_tet_shapes measures every tet once for both the repair's question
+// and the smoothing: smoothing from its shapes gives the same model, byte
+// for byte, as smoothing that measures the tets itself; and a scan that
+// found a bad tet holds no shapes (the smoothing measures afresh).
+TEST(OdtSmoothing, FromAScanGivesTheSameModel) {
+    const MaterialTable mt = table({"crust", "mantle", "core"});
+    LatticeOptions unwarped = quiet_lattice();
+    unwarped.warp = 0;  // cut only: slivers, so bad tets
+    for (const LatticeOptions& lo : {quiet_lattice(), unwarped}) {
+        const TetModel lattice = mesh_lattice(nested_layers(20), mt, lo);
+        ImproveOptions io;
+        io.repair_below_dihedral_deg = 12, io.repair_above_dihedral_deg = 162;
+        const bool bad = scan_dihedrals(lattice, io).bad > 0;
+        EXPECT_EQ(bad, lo.warp == 0) << "the warped spheres have no bad tet; the cut ones have";
+        TetModel plain = lattice, scanned = lattice;
+        const OdtSmoothingStats a = smooth_interior_vertices(plain);
+        TetShapeScan scan = scan_tet_shapes(scanned, 12, 162);
+        EXPECT_EQ(scan.bad() > 0, bad);
+        const OdtSmoothingStats b = smooth_interior_vertices(scanned, {}, std::move(scan));
+        EXPECT_GT(a.moves, 100u);
+        EXPECT_EQ(a.moves, b.moves);
+        ASSERT_EQ(plain.positions.size(), scanned.positions.size());
+        for (std::size_t v = 0; v < plain.positions.size(); ++v) ASSERT_EQ(plain.positions[v], scanned.positions[v]) << v;
+    }
+}
+
+// The scan's shortcut (a tet clearly inside the bounds by its own cosines
+// is not tested) decides as the repair's scan does right at a bound: a
+// pyramid over a triangle whose base dihedral angles are 12 degrees, its
+// apex raised and lowered by a few ulps and by 1e-8 of its height.
+TEST(OdtSmoothing, AScanCountsBadTetsAsTheRepairsScanAtTheBound) {
+    const Vec3 a{0, 0, 0}, b{1, 0, 0}, c{0.5, 0.8, 0};
+    auto pyramid = [&](double z) {
+        TetModel m;
+        m.materials = table({"a"});
+        m.positions = {a, b, c, {0.5, 0.3, z}};
+        m.tets = {{0, 1, 2, 3}};
+        m.tet_material = {0};
+        m.rebuild_adjacency();
+        return m;
+    };
+    auto min_dihedral = [&](double z) {
+        const TetModel m = pyramid(z);
+        return measure_quality(m).min_dihedral_deg;
+    };
+    // the height whose smallest dihedral angle is 12 degrees (it rises with z)
+    double lo = 1e-3, hi = 1;
+    ASSERT_LT(min_dihedral(lo), 12);
+    ASSERT_GT(min_dihedral(hi), 12);
+    for (int i = 0; i < 200; ++i) (min_dihedral(0.5 * (lo + hi)) < 12 ? lo : hi) = 0.5 * (lo + hi);
+    ASSERT_LT(measure_quality(pyramid(hi)).max_dihedral_deg, 162) << "only the smallest angle is at a bound";
+    ImproveOptions io;
+    io.repair_below_dihedral_deg = 12, io.repair_above_dihedral_deg = 162;
+    int bad = 0, good = 0;
+    for (double f : {-1e-8, -4e-16, -2e-16, 0.0, 2e-16, 4e-16, 1e-8}) {
+        const TetModel m = pyramid(hi * (1 + f));
+        const std::size_t want = scan_dihedrals(m, io).bad;
+        EXPECT_EQ(scan_tet_shapes(m, 12, 162).bad(), want) << "height " << hi << " * (1 + " << f << ")";
+        (want ? bad : good) += 1;
+    }
+    EXPECT_GT(bad, 0);
+    EXPECT_GT(good, 0);
 }
 
 }  // namespace
