@@ -280,7 +280,6 @@ ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
     if (options.progress) bar = std::make_unique<Progress>("improving mesh", std::size_t(options.max_passes) * 11);
     for (int pass = 0; pass < std::max(1, options.max_passes); ++pass) {
         st.passes = pass + 1;
-        std::fill(w.tried.begin(), w.tried.end(), 0u);
         std::size_t changes = 0;
         for (int q = 0; q <= 10; ++q) {
             std::vector<std::pair<double, int32_t>> list;
@@ -305,6 +304,13 @@ ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
             break;
         }
         if (!met) {
+            // Relaxed requirements: every tet is worth trying again. (With
+            // the same ones, a tet whose tets around have not changed since
+            // every action failed on it fails again, the volume budget's
+            // share of refusals aside: the polishing passes after the target
+            // is met skip it. 10 % of a simplification of the spheres at
+            // 20 cells to half its tets, at the same quality.)
+            std::fill(w.tried.begin(), w.tried.end(), 0u);
             w.tol = std::min(w.tol * options.relax_factor, options.max_interface_tolerance);
             w.volume_tol = std::min(w.volume_tol * options.relax_factor, options.max_volume_tolerance);
             if (target > 0)
