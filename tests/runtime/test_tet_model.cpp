@@ -1,14 +1,17 @@
 // TetModel: adjacency, boundary, surfaces, editing operations, spatial queries.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <set>
 
 #include "runtime/lattice_mesher.h"
 #include "runtime/model_check.h"
+#include "runtime/tet_index.h"
 #include "tet_test_util.h"
 
 namespace strata {
@@ -58,6 +61,38 @@ TEST(TetModel, AdjacencyOfTwoTets) {
     for (auto& b : m.boundary) {
         Vec3 n = cross(m.positions[b.v[1]] - m.positions[b.v[0]], m.positions[b.v[2]] - m.positions[b.v[0]]);
         EXPECT_GT(dot(n, m.positions[b.v[0]] - c), 0);
+    }
+}
+
+// The vertex-to-tet index against lists gathered here: every vertex's tets
+// in ascending order, on a model large enough to be counted in blocks
+// (over 65536 tets), with its vertices renumbered at random and one vertex
+// in no tet; the same on one thread as on all.
+TEST(TetModel, TopologyListsEveryVertexsTetsInOrder) {
+    TetModel m = ball_model(24);
+    ASSERT_GT(m.tets.size(), 65536u);
+    std::mt19937 rng(5);
+    std::vector<int32_t> perm(m.positions.size() + 1);
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    for (Tet& t : m.tets)
+        for (int32_t& v : t) v = perm[v];
+    m.positions.resize(perm.size());  // the last slot's vertex is in no tet
+    std::vector<std::vector<int32_t>> want(m.positions.size());
+    for (int32_t t = 0; t < m.num_tets(); ++t)
+        for (int32_t v : m.tets[t]) want[v].push_back(t);
+    for (int threads : {1, 0}) {
+        std::unique_ptr<tbb::global_control> limit;
+        if (threads) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, 1);
+        const TetModel::Topology topo = TetModel::Topology::build(m.tets, m.num_vertices());
+        ASSERT_EQ(topo.offset.size(), m.positions.size() + 1);
+        std::size_t empty = 0;
+        for (int32_t v = 0; v < m.num_vertices(); ++v) {
+            const std::vector<int32_t> got(topo.begin(v), topo.end(v));
+            ASSERT_EQ(got, want[v]) << "vertex " << v << (threads ? ", one thread" : "");
+            empty += got.empty();
+        }
+        EXPECT_EQ(empty, 1u);
     }
 }
 
