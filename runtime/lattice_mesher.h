@@ -112,8 +112,8 @@ struct LatticeOptions {
     // -39 % (max) and -49 % (RMS); on the layered armadillo 8-13 % less RMS
     // at 32-128 cells and 12-13 % adaptive at 144 (its largest errors sit at
     // features thinner than the lattice: bench/bench_adaptive.cpp). Costs
-    // 5-9 % of `strata run`'s default pipeline on the spheres (4.7 ms of
-    // 53 ms at 30 cells).
+    // 7-9 % of `strata run`'s default pipeline on the spheres (3.7-4.8 ms of
+    // 51 ms at 30 cells).
     // false (`strata run --no-fit`): every interface vertex on its level.
     bool fit_interfaces = true;
     // Bisection steps locating procedural material boundaries on edges.
