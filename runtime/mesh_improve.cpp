@@ -307,9 +307,9 @@ ImproveStats improve_mesh(TetModel& model, const ImproveOptions& options) {
             // Relaxed requirements: every tet is worth trying again. (With
             // the same ones, a tet whose tets around have not changed since
             // every action failed on it fails again, the volume budget's
-            // share of refusals aside: the polishing passes after the target
-            // is met skip it. 10 % of a simplification of the spheres at
-            // 20 cells to half its tets, at the same quality.)
+            // share of refusals aside: later passes skip it. The improvement
+            // of the spheres at 30 cells 26 -> 20 s with the same counts;
+            // a simplification to half at 20 cells 10 % faster.)
             std::fill(w.tried.begin(), w.tried.end(), 0u);
             w.tol = std::min(w.tol * options.relax_factor, options.max_interface_tolerance);
             w.volume_tol = std::min(w.volume_tol * options.relax_factor, options.max_volume_tolerance);

@@ -350,7 +350,8 @@ OdtSmoothingStats smooth(TetModel& m, const OdtSmoothingOptions& options, ShapeS
                         const int32_t v = cls[i];
                         if (!worth_trying(v)) continue;
                         tried_at[v] = step;
-                        if (smooth_vertex(m, stars, v, bounds, options.settled_radius_ratio, shapes, buf)) moved_at[v] = step, ++n;
+                        if (smooth_vertex(m, stars, v, bounds, options.settled_radius_ratio, shapes, buf))
+                            moved_at[v] = step, ++n;
                     }
                     return n;
                 },

@@ -30,7 +30,8 @@ TetModel::Topology TetModel::Topology::build(const std::vector<Tet>& tets, int32
                                                 static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), 1, 8)
                                           : 1;
     const std::size_t per = (nt + blocks - 1) / blocks;
-    // rows[b * nv + v]: block b's count of v, then its first slot for v
+    // rows[b * nv + v]: block b's count of v, then its first slot for v (at
+    // most 8 rows: 32 bytes a vertex, next to the tets' 16 * 6 a vertex)
     std::vector<int32_t> rows;
     reserve_huge(rows, blocks * nv);
     rows.assign(blocks * nv, 0);
