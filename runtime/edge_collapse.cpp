@@ -76,10 +76,11 @@ double MeshWork::collapse_value(int32_t v, int32_t w, double need) const {
 
 bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     // --- interfaces through v: the edge must lie on each of them ----------
+    // (v's interface faces are cached across moves; its star's faces, a
+    // sort, are gathered only for the link condition below)
     std::vector<StarFace> sv, sw;
-    star_faces(v, sv);
     std::vector<IFace> vfaces;
-    interface_faces_from(sv, vfaces);
+    interface_faces(v, vfaces);
     std::vector<Label> vlabels;
     for (const IFace& f : vfaces) vlabels.push_back(f.label);
     std::sort(vlabels.begin(), vlabels.end());
@@ -128,6 +129,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     if (!plain_within_budget && !can_place) return false;
 
     // --- topology: the link condition in every region around v ------------
+    star_faces(v, sv);
     star_faces(w, sw);
     std::vector<MaterialId> regions;
     for (int32_t t : star(v)) regions.push_back(mat[t]);
@@ -242,6 +244,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     if (w_to != pos[w]) {
         remember_position(w);
         pos[w] = w_to;
+        mark_changed(w);
         for (int32_t t : star(w)) {
             quality[t] = score(tets[t]);
             if (log_touched) changed.push_back(t);

@@ -159,6 +159,8 @@ MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
     }
     vstamp.assign(pos.size(), 0);
     tried.assign(nt, 0);
+    changed_.assign(pos.size(), 0);
+    edge_failed_.assign(nt, {});
     smooth_failed_.assign(pos.size(), 0);
     smooth_failed_tol_.assign(pos.size(), 0.0);
 
@@ -428,8 +430,14 @@ int32_t MeshWork::add_tet(const Tet& t, MaterialId m, const TetParams* p) {
     alive.push_back(1);
     quality.push_back(score(t));
     tried.push_back(0);
+    edge_failed_.push_back({});
     if (has_params) params.push_back(p ? *p : TetParams{});
-    for (int32_t v : t) cache(v).star.push_back(id);
+    for (int32_t v : t) {
+        VertexCache& c = cache(v);
+        c.star.push_back(id);
+        ++c.topo;
+        mark_changed(v);
+    }
     if (log_touched) changed.push_back(id);
     ++live_tets;
     return id;
@@ -439,8 +447,10 @@ void MeshWork::kill_tet(int32_t t) {
     for (int32_t v : tets[t]) cache(v);  // made while t is still alive, then t leaves
     alive[t] = 0;
     for (int32_t v : tets[t]) {
-        auto& l = cache(v).star;
-        l.erase(std::find(l.begin(), l.end(), t));
+        VertexCache& c = cache(v);
+        c.star.erase(std::find(c.star.begin(), c.star.end(), t));
+        ++c.topo;
+        mark_changed(v);
     }
     --live_tets;
 }
@@ -506,7 +516,7 @@ void MeshWork::star_faces(int32_t v, std::vector<StarFace>& out) const {
 
 bool MeshWork::is_interior(int32_t v) const {
     VertexCache& c = cache(v);
-    if (c.interior_stamp == vstamp[v] + 1) return c.interior;
+    if (c.interior_stamp == c.topo + 1) return c.interior;
     bool inner = true;
     const auto& l = c.star;
     for (int32_t t : l)
@@ -518,7 +528,7 @@ bool MeshWork::is_interior(int32_t v) const {
         for (const StarFace& s : faces)
             if (s.t1 < 0) inner = false;
     }
-    c.interior_stamp = vstamp[v] + 1;
+    c.interior_stamp = c.topo + 1;
     c.interior = inner;
     return inner;
 }
@@ -545,7 +555,7 @@ void MeshWork::interface_faces(int32_t v, std::vector<IFace>& out) const {
         return;
     }
     VertexCache& c = cache(v);
-    if (c.iface_stamp == vstamp[v] + 1) {
+    if (c.iface_stamp == c.topo + 1) {
         out = c.iface;
         return;
     }
@@ -553,7 +563,7 @@ void MeshWork::interface_faces(int32_t v, std::vector<IFace>& out) const {
     star_faces(v, faces);
     interface_faces_from(faces, out);
     c.iface = out;
-    c.iface_stamp = vstamp[v] + 1;
+    c.iface_stamp = c.topo + 1;
 }
 
 void MeshWork::labels_of(int32_t v, std::vector<Label>& out) const {

@@ -183,7 +183,15 @@ private:
     struct VertexCache {
         std::vector<int32_t> star;
         std::vector<IFace> iface;  // interface faces of a non-interior vertex
-        uint32_t iface_stamp = 0, interior_stamp = 0;  // vstamp + 1 when computed
+        // The star's topology version: bumped when a tet joins or leaves the
+        // star or changes material (add_tet, kill_tet, relabel), not when a
+        // vertex moves. Whether v is interior and its interface faces depend
+        // on nothing else, so they are kept across moves (vstamp moves on
+        // with every move around v; recomputing them was a tenth of a
+        // simplification's time: interface_faces 12.8 % -> 2.4 % of it,
+        // perf, the spheres at 20 cells to half).
+        uint32_t topo = 0;
+        uint32_t iface_stamp = 0, interior_stamp = 0;  // topo + 1 when computed
         char interior = 0;
     };
     VertexCache& cache(int32_t v) const {
@@ -205,6 +213,18 @@ private:
     // again until something in v's star changes (vstamp[v] moves on) or the
     // interface tolerance does: the clock and tolerance of that failure
     // (0: none). The loops try each vertex once per tet around it.
+    // Edge removal's memory (try_edge_flip): changed_[x] is clock + 1 when
+    // x last moved or a tet of its star was made, removed or relabelled;
+    // edge_failed_[t][e] the clock when removing tet t's edge e last failed
+    // for reasons of its ring alone (its shape, the edges its vertices
+    // have: not the tolerances or the volume budget), 0 if never. Such a
+    // failure repeats while no vertex of the ring changes, so it is not
+    // tried again: 839 k of them on the spheres at 20 cells simplified to
+    // half (none of which succeeded when run anyway), the improvement 15 %
+    // and the simplification 7 % faster, the same models.
+    std::vector<uint32_t> changed_;
+    std::vector<std::array<uint32_t, 6>> edge_failed_;
+    void mark_changed(int32_t v) { changed_[v] = clock + 1; }
     std::vector<uint32_t> smooth_failed_;
     std::vector<double> smooth_failed_tol_;
 };

@@ -145,6 +145,28 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         around[k] = s, from[k] = o[0], to[k] = o[1];
         ++k;
     }
+    // Failed before with none of the ring's vertices changed since (see
+    // edge_failed_): it fails again.
+    auto edge_in = [&](int32_t s) {
+        const Tet& q = tets[s];
+        int i = 0, j = 0;
+        while (q[i] != a) ++i;
+        while (q[j] != b) ++j;
+        int le = 0;
+        while (std::minmax(kTetEdges[le][0], kTetEdges[le][1]) != std::minmax(i, j)) ++le;
+        return le;
+    };
+    uint32_t newest = std::max(changed_[a], changed_[b]);
+    for (int i = 0; i < k; ++i) newest = std::max({newest, changed_[from[i]], changed_[to[i]]});
+    for (int i = 0; i < k; ++i) {
+        const uint32_t when = edge_failed_[around[i]][edge_in(around[i])];
+        if (when != 0 && newest <= when) return false;
+    }
+    // a failure of the ring alone, remembered on each of its tets
+    auto fail = [&] {
+        for (int i = 0; i < k; ++i) edge_failed_[around[i]][edge_in(around[i])] = clock;
+        return false;
+    };
     // walk the ring: from a vertex nobody points to (open ring), or from[0]
     int start = 0;
     bool open = false;
@@ -153,11 +175,11 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         for (int j = 0; j < k; ++j) pointed |= to[j] == from[i];
         if (!pointed) start = i, open = true;
     }
-    if (k == 0) return false;
+    if (k == 0) return fail();
     int32_t ring[kMax + 1] = {}, rt[kMax] = {};
     MaterialId rm[kMax];  // material of the tet (a, b, ring[i], ring[i+1])
     for (int step = 0, cur = start; step < k; ++step) {
-        if (cur < 0) return false;  // not a single fan around the edge
+        if (cur < 0) return fail();  // not a single fan around the edge
         ring[step] = from[cur];
         rm[step] = mat[around[cur]];
         rt[step] = around[cur];
@@ -167,7 +189,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
             if (from[j] == to[cur]) next = j;
         cur = next;
     }
-    if (!open && ring[k] != ring[0]) return false;
+    if (!open && ring[k] != ring[0]) return fail();
 
     // The sides: runs of one material along the ring.
     struct Side {
@@ -177,7 +199,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
     std::vector<Side> sides;
     if (open) {
         for (int i = 1; i < k; ++i)
-            if (rm[i] != rm[0]) return false;  // an edge where interfaces meet the boundary
+            if (rm[i] != rm[0]) return fail();  // an edge where interfaces meet the boundary
         sides.push_back({0, k, rm[0]});
     } else {
         int changes = 0, c0 = -1;
@@ -192,12 +214,12 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
             sides.push_back({c0, c1 - c0, rm[c0]});
             sides.push_back({c1, k - (c1 - c0), rm[c1 % k]});
         } else {
-            return false;  // interfaces meet at this edge
+            return fail();  // interfaces meet at this edge
         }
     }
     const bool interior = !open && sides.size() == 1;
     const bool moves_interface = !interior;
-    if (interior && k < 3) return false;
+    if (interior && k < 3) return fail();
     double before = INFINITY;
     for (int i = 0; i < k; ++i) before = std::min(before, quality[around[i]]);
 
@@ -209,18 +231,18 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         bool single = false;
         for (const Side& sd : sides) single |= sd.count == 1;
         if (!single) {
-            if (has_edge(c, d)) return false;
+            if (has_edge(c, d)) return fail();
         } else {
             // a side gives up its only tet, whose edge c-d then lies on the
             // interface: it must not lie on one already
             std::vector<StarFace> fc;
             star_faces(c, fc);
             for (const StarFace& f : fc)
-                if ((f.key[0] == d || f.key[1] == d || f.key[2] == d) && f.interface(mat)) return false;
+                if ((f.key[0] == d || f.key[1] == d || f.key[2] == d) && f.interface(mat)) return fail();
             if (open && k == 1 && sides.size() == 1) {
                 // removing the only tet must leave its region's other tets
                 // at a and b (else a or b would be left dangling)
-                if (star(a).size() < 2 || star(b).size() < 2) return false;
+                if (star(a).size() < 2 || star(b).size() < 2) return fail();
             }
         }
     }
@@ -251,7 +273,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
             return std::min(score(t1), score(t2));
         };
         PolygonTriangulation pt = triangulate_polygon(s, tri, diagonal_ok);
-        if (!(pt.value > before + kGain)) return false;
+        if (!(pt.value > before + kGain)) return fail();
         built.value = std::min(built.value, pt.value);
         for (const auto& x : pt.tris) {
             built.tets.push_back({P[x[0]], P[x[1]], P[x[2]], b});
@@ -261,7 +283,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         }
         // a one-tet side's tet joins the other side
     }
-    if (!(built.value > before + kGain)) return false;
+    if (!(built.value > before + kGain)) return fail();
 
     std::vector<std::pair<MaterialId, double>> delta;
     if (moves_interface) {
