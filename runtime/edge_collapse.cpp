@@ -74,6 +74,27 @@ double MeshWork::collapse_value(int32_t v, int32_t w, double need) const {
     return after;
 }
 
+const std::vector<MeshWork::CollapseCandidate>& MeshWork::collapse_candidates(int32_t v) const {
+    VertexCache& c = cache(v);
+    if (c.collapse_stamp == vstamp[v] + 1 && c.collapse_floor_at == collapse_floor) return c.collapse;
+    double before = INFINITY;
+    std::vector<int32_t> nb;
+    for (int32_t s : c.star) {
+        before = std::min(before, quality[s]);
+        for (int32_t x : tets[s])
+            if (x != v) nb.push_back(x);
+    }
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    const double need = std::min(before, collapse_floor);
+    c.collapse.clear();
+    for (int32_t x : nb)
+        if (const double value = collapse_value(v, x, need); value >= need) c.collapse.push_back({x, value});
+    c.collapse_stamp = vstamp[v] + 1;
+    c.collapse_floor_at = collapse_floor;
+    return c.collapse;
+}
+
 bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     // --- interfaces through v: the edge must lie on each of them ----------
     // (v's interface faces are cached across moves; its star's faces, a

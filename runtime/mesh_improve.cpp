@@ -49,22 +49,8 @@ bool improve_tet(MeshWork& w, int32_t t, bool collapse, ImproveStats& st) {
         };
         std::vector<Candidate> cands;
         const Tet k = w.tets[t];
-        for (int32_t v : k) {
-            double before = INFINITY;
-            std::vector<int32_t> nb;
-            for (int32_t s : w.star(v)) {
-                before = std::min(before, w.quality[s]);
-                for (int32_t x : w.tets[s])
-                    if (x != v) nb.push_back(x);
-            }
-            std::sort(nb.begin(), nb.end());
-            nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-            const double need = std::min(before, w.collapse_floor);
-            for (int32_t x : nb) {
-                double value = w.collapse_value(v, x, need);
-                if (value >= need) cands.push_back({value, v, x});
-            }
-        }
+        for (int32_t v : k)
+            for (const auto& [x, value] : w.collapse_candidates(v)) cands.push_back({value, v, x});
         std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
             return a.value != b.value ? a.value > b.value : (a.v != b.v ? a.v < b.v : a.w < b.w);
         });

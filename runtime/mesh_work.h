@@ -146,6 +146,16 @@ public:
     // not be positive, or falls below `need`); the cheap part of
     // try_collapse, to rank candidates.
     double collapse_value(int32_t v, int32_t w, double need = -INFINITY) const;
+    // v's neighbours w with collapse_value(v, w, need) >= need, need the
+    // minimum quality of v's tets or collapse_floor if lower, with those
+    // values, in ascending order of w. Kept until something in v's star
+    // changes (vstamp) or the floor does: the loop asks it of every vertex
+    // of every tet it tries, about 20 times a vertex between changes.
+    struct CollapseCandidate {
+        int32_t w;
+        double value;
+    };
+    const std::vector<CollapseCandidate>& collapse_candidates(int32_t v) const;
     // Simplifying, a collapse may lower the minimum quality around as long
     // as it stays at or above this (+inf: never lower it).
     double collapse_floor = INFINITY;
@@ -193,6 +203,9 @@ private:
         uint32_t topo = 0;
         uint32_t iface_stamp = 0, interior_stamp = 0;  // topo + 1 when computed
         char interior = 0;
+        std::vector<CollapseCandidate> collapse;  // collapse_candidates(v)
+        uint32_t collapse_stamp = 0;              // vstamp + 1 when computed
+        double collapse_floor_at = 0;
     };
     VertexCache& cache(int32_t v) const {
         int32_t i = slot_[v];
