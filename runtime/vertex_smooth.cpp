@@ -190,14 +190,16 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         normal = normalize(normal);
         for (int iter = 0; iter < 3; ++iter) {
             pos[v] = cur;
-            // the worst tet at cur: scored afresh at the start (the cached
-            // quality may differ in the last bits: repair's is computed from
-            // the dihedral extremes), then the scores of the step that moved
-            // there (the same values)
+            // the worst tet at cur: at the start the cached quality, which
+            // improving keeps equal to score() (checked: 15.5 M of them on
+            // the spheres at 20 cells simplified to half, none different),
+            // but repairing scored afresh (its cached one, from the
+            // dihedral extremes, may differ in the last bits); then the
+            // scores of the step that moved there (the same values)
             int32_t worst = -1;
             double worst_q = INFINITY;
             for (std::size_t i = 0; i < order.size(); ++i)
-                if (const double q = iter == 0 ? score(tets[order[i]]) : scores[i];
+                if (const double q = iter > 0 ? scores[i] : repair ? score(tets[order[i]]) : quality[order[i]];
                     worst < 0 || q < worst_q || (q == worst_q && order[i] < worst))
                     worst = order[i], worst_q = q;
             const double eps = 1e-3 * h;
