@@ -265,7 +265,7 @@ bool MeshWork::try_collapse(int32_t v, int32_t w, ImproveStats& st) {
     if (w_to != pos[w]) {
         remember_position(w);
         pos[w] = w_to;
-        mark_changed(w);
+        mark_vertex_changed(w);
         for (int32_t t : star(w)) {
             quality[t] = score(tets[t]);
             if (log_touched) changed.push_back(t);

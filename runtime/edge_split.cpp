@@ -26,7 +26,7 @@ int32_t MeshWork::add_vertex(const Vec3& p, MaterialId m) {
     pos.push_back(p);
     slot_.push_back(-1);
     vstamp.push_back(0);
-    changed_.push_back(clock + 1);
+    vertex_changed_.push_back(clock + 1);
     smooth_failed_.push_back(0);
     smooth_failed_tol_.push_back(0.0);
     new_vertex_material.push_back(m);

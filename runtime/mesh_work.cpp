@@ -159,7 +159,7 @@ MeshWork::MeshWork(TetModel& m, const ImproveOptions& o, bool take) : opt(o) {
     }
     vstamp.assign(pos.size(), 0);
     tried.assign(nt, 0);
-    changed_.assign(pos.size(), 0);
+    vertex_changed_.assign(pos.size(), 0);
     edge_failed_.assign(nt, {});
     smooth_failed_.assign(pos.size(), 0);
     smooth_failed_tol_.assign(pos.size(), 0.0);
@@ -435,8 +435,7 @@ int32_t MeshWork::add_tet(const Tet& t, MaterialId m, const TetParams* p) {
     for (int32_t v : t) {
         VertexCache& c = cache(v);
         c.star.push_back(id);
-        ++c.topo;
-        mark_changed(v);
+        star_changed(c, v);
     }
     if (log_touched) changed.push_back(id);
     ++live_tets;
@@ -449,8 +448,7 @@ void MeshWork::kill_tet(int32_t t) {
     for (int32_t v : tets[t]) {
         VertexCache& c = cache(v);
         c.star.erase(std::find(c.star.begin(), c.star.end(), t));
-        ++c.topo;
-        mark_changed(v);
+        star_changed(c, v);
     }
     --live_tets;
 }

@@ -221,13 +221,8 @@ private:
     const std::vector<std::array<int32_t, 4>>* nb0_ = nullptr;  // the input's face neighbours
     std::vector<std::array<int32_t, 4>> own_nb_;  // ... when the model had none
     std::unordered_map<int32_t, Vec3> moved_;     // original positions of vertices moved
-    // A smoothing of v that failed for local reasons only (no position
-    // refused by the volume budget, which depends on the whole mesh) fails
-    // again until something in v's star changes (vstamp[v] moves on) or the
-    // interface tolerance does: the clock and tolerance of that failure
-    // (0: none). The loops try each vertex once per tet around it.
-    // Edge removal's memory (try_edge_flip): changed_[x] is clock + 1 when
-    // x last moved or a tet of its star was made, removed or relabelled;
+    // Edge removal's memory (try_edge_flip): vertex_changed_[x] is clock + 1
+    // when x last moved or a tet of its star was made, removed or relabelled;
     // edge_failed_[t][e] the clock when removing tet t's edge e last failed
     // for reasons of its ring alone (its shape, the edges its vertices
     // have: not the tolerances or the volume budget), 0 if never. Such a
@@ -235,9 +230,19 @@ private:
     // tried again: 839 k of them on the spheres at 20 cells simplified to
     // half (none of which succeeded when run anyway), the improvement 15 %
     // and the simplification 7 % faster, the same models.
-    std::vector<uint32_t> changed_;
+    std::vector<uint32_t> vertex_changed_;
     std::vector<std::array<uint32_t, 6>> edge_failed_;
-    void mark_changed(int32_t v) { changed_[v] = clock + 1; }
+    void mark_vertex_changed(int32_t v) { vertex_changed_[v] = clock + 1; }
+    // A tet of v's star was made, removed or relabelled.
+    void star_changed(VertexCache& c, int32_t v) {
+        ++c.topo;
+        mark_vertex_changed(v);
+    }
+    // A smoothing of v that failed for local reasons only (no position
+    // refused by the volume budget, which depends on the whole mesh) fails
+    // again until something in v's star changes (vstamp[v] moves on) or the
+    // interface tolerance does: the clock and tolerance of that failure
+    // (0: none). The loops try each vertex once per tet around it.
     std::vector<uint32_t> smooth_failed_;
     std::vector<double> smooth_failed_tol_;
 };

@@ -7,8 +7,7 @@
 
 namespace strata::detail {
 
-// kTetEdges (runtime/tet_model.h) numbers the edges; kEdgeOf[a][b] is the edge a-b.
-inline constexpr int kEdgeOf[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+// kTetEdges and kEdgeOf (runtime/tet_model.h) number the edges.
 
 // Barycentric coordinates (times two) of the local codes: 0..3 the parent's
 // vertices, 4 + e the crossing on edge e, placed at the edge midpoint. The

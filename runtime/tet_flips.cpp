@@ -152,12 +152,10 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         int i = 0, j = 0;
         while (q[i] != a) ++i;
         while (q[j] != b) ++j;
-        int le = 0;
-        while (std::minmax(kTetEdges[le][0], kTetEdges[le][1]) != std::minmax(i, j)) ++le;
-        return le;
+        return kEdgeOf[i][j];
     };
-    uint32_t newest = std::max(changed_[a], changed_[b]);
-    for (int i = 0; i < k; ++i) newest = std::max({newest, changed_[from[i]], changed_[to[i]]});
+    uint32_t newest = std::max(vertex_changed_[a], vertex_changed_[b]);
+    for (int i = 0; i < k; ++i) newest = std::max({newest, vertex_changed_[from[i]], vertex_changed_[to[i]]});
     for (int i = 0; i < k; ++i) {
         const uint32_t when = edge_failed_[around[i]][edge_in(around[i])];
         if (when != 0 && newest <= when) return false;

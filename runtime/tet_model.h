@@ -34,6 +34,8 @@ constexpr int32_t kNoNeighbor = -1;
 inline constexpr int kTetFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 // The six edges as local vertex pairs (the cutter's edge codes follow this order).
 inline constexpr int kTetEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+// kEdgeOf[a][b]: the edge between local vertices a and b (-1 on the diagonal).
+inline constexpr int kEdgeOf[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
 
 // Per-tet material parameters, present only once an operator varies them
 // inside a material (paper: "sub-tetrahedron material variations").

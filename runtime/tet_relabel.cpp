@@ -135,7 +135,7 @@ void MeshWork::set_material(int32_t t, MaterialId m, const TetParams* p) {
     const double v = volume(tets[t]);
     apply_volume({{mat[t], -v}, {m, v}});
     mat[t] = m;
-    for (int32_t v : tets[t]) ++cache(v).topo, mark_changed(v);  // its vertices' interface faces change
+    for (int32_t v : tets[t]) star_changed(cache(v), v);  // its vertices' interface faces change
     if (has_params && p) params[t] = *p;
     ++clock;
     touch_tet(tets[t]);

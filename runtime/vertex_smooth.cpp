@@ -252,7 +252,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // re-evaluate at the chosen point for its volume deltas, then commit
     evaluate(best, -INFINITY);
     pos[v] = best;
-    mark_changed(v);
+    mark_vertex_changed(v);
     for (int32_t t : star(v)) {
         quality[t] = score(tets[t]);
         if (log_touched) changed.push_back(t);
