@@ -76,7 +76,8 @@ double MeshWork::collapse_value(int32_t v, int32_t w, double need) const {
 
 const std::vector<MeshWork::CollapseCandidate>& MeshWork::collapse_candidates(int32_t v) const {
     VertexCache& c = cache(v);
-    if (c.collapse_stamp == vstamp[v] + 1 && c.collapse_floor_at == collapse_floor) return c.collapse;
+    if (opt.reuse_answers && c.collapse_stamp == vstamp[v] + 1 && c.collapse_floor_at == collapse_floor)
+        return c.collapse;
     double before = INFINITY;
     std::vector<int32_t> nb;
     for (int32_t s : c.star) {

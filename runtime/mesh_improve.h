@@ -82,6 +82,12 @@ struct ImproveOptions {
     // Quality score blend (paper: 0.7).
     double alpha = 0.7;
     bool progress = true;
+    // Keep the answers the loop asks again of an unchanged neighbourhood
+    // (a vertex's interface faces and collapse candidates, edge removals
+    // that failed for their ring alone, the cached qualities as scores):
+    // the same decisions, faster (docs/mesh-quality.md). false asks every
+    // question afresh, for the tests that check the answers are the same.
+    bool reuse_answers = true;
 
     // --- repair mode (runtime/sliver_repair.h) ------------------------------
     // > 0: repair instead of improve. Only "bad" tets -- a dihedral angle

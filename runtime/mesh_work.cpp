@@ -514,7 +514,7 @@ void MeshWork::star_faces(int32_t v, std::vector<StarFace>& out) const {
 
 bool MeshWork::is_interior(int32_t v) const {
     VertexCache& c = cache(v);
-    if (c.interior_stamp == c.topo + 1) return c.interior;
+    if (opt.reuse_answers && c.interior_stamp == c.topo + 1) return c.interior;
     bool inner = true;
     const auto& l = c.star;
     for (int32_t t : l)
@@ -553,7 +553,7 @@ void MeshWork::interface_faces(int32_t v, std::vector<IFace>& out) const {
         return;
     }
     VertexCache& c = cache(v);
-    if (c.iface_stamp == c.topo + 1) {
+    if (opt.reuse_answers && c.iface_stamp == c.topo + 1) {
         out = c.iface;
         return;
     }

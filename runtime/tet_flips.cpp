@@ -156,7 +156,7 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
     };
     uint32_t newest = std::max(vertex_changed_[a], vertex_changed_[b]);
     for (int i = 0; i < k; ++i) newest = std::max({newest, vertex_changed_[from[i]], vertex_changed_[to[i]]});
-    for (int i = 0; i < k; ++i) {
+    for (int i = 0; i < k && opt.reuse_answers; ++i) {
         const uint32_t when = edge_failed_[around[i]][edge_in(around[i])];
         if (when != 0 && newest <= when) return false;
     }

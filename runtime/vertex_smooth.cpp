@@ -199,7 +199,9 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
             int32_t worst = -1;
             double worst_q = INFINITY;
             for (std::size_t i = 0; i < order.size(); ++i)
-                if (const double q = iter > 0 ? scores[i] : repair ? score(tets[order[i]]) : quality[order[i]];
+                if (const double q = iter > 0                            ? scores[i]
+                                     : repair || !opt.reuse_answers ? score(tets[order[i]])
+                                                                    : quality[order[i]];
                     worst < 0 || q < worst_q || (q == worst_q && order[i] < worst))
                     worst = order[i], worst_q = q;
             const double eps = 1e-3 * h;

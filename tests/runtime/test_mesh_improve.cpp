@@ -1073,5 +1073,40 @@ TEST(CoarsenedRepairTolerance, FollowsTheAccuracyWithinItsBounds) {
     EXPECT_EQ(coarsened_repair_tolerance(5 * h, h), 0.3);
 }
 
+// The answers improve_mesh keeps between questions (ImproveOptions::
+// reuse_answers: interface faces, collapse candidates, failed edge
+// removals, cached qualities) must be the answers asked afresh: the same
+// model, bit for bit: improving and simplifying (where a stale collapse
+// candidate or edge failure would change a decision) the two spheres in
+// precedence, with their three interfaces and junction, and repairing the
+// nested layers as cut.
+TEST(MeshImprove, KeptAnswersGiveTheModelFreshOnesGive) {
+    const TetModel junction = mesh_lattice(two_sphere_precedence(6), table({"a", "b"}), unwarped());
+    const TetModel slivers = mesh_lattice(nested_layers(10), table({"crust", "mantle", "core"}), unwarped());
+    struct Case {
+        const char* name;
+        const TetModel* lattice;
+        ImproveOptions options;
+    };
+    const Case cases[] = {
+        {"improve, junction", &junction, quiet()},
+        {"simplify, junction", &junction, quiet(junction.tets.size() / 2)},
+        {"repair", &slivers, repair_options()},
+    };
+    for (const Case& c : cases) {
+        TetModel kept = *c.lattice, fresh = *c.lattice;
+        ImproveOptions again = c.options;
+        again.reuse_answers = false;
+        const ImproveStats a = improve_mesh(kept, c.options), b = improve_mesh(fresh, again);
+        EXPECT_GT(a.smooths + a.collapses + a.flips_23 + a.flips_32, 0u) << c.name;
+        EXPECT_EQ(a.collapses, b.collapses) << c.name;
+        EXPECT_EQ(a.smooths, b.smooths) << c.name;
+        ASSERT_EQ(kept.tets, fresh.tets) << c.name;
+        EXPECT_EQ(kept.tet_material, fresh.tet_material) << c.name;
+        ASSERT_EQ(kept.positions.size(), fresh.positions.size()) << c.name;
+        for (std::size_t i = 0; i < kept.positions.size(); ++i) ASSERT_EQ(kept.positions[i], fresh.positions[i]) << c.name;
+    }
+}
+
 }  // namespace
 }  // namespace strata
