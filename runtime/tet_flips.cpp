@@ -147,22 +147,24 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
     }
     // Failed before with none of the ring's vertices changed since (see
     // edge_failed_): it fails again.
-    auto edge_in = [&](int32_t s) {
-        const Tet& q = tets[s];
-        int i = 0, j = 0;
-        while (q[i] != a) ++i;
-        while (q[j] != b) ++j;
-        return kEdgeOf[i][j];
-    };
+    if (k == 0) return false;
+    int edge_of[kMax];  // a-b's local edge in around[i]
     uint32_t newest = std::max(vertex_changed_[a], vertex_changed_[b]);
-    for (int i = 0; i < k; ++i) newest = std::max({newest, vertex_changed_[from[i]], vertex_changed_[to[i]]});
+    for (int i = 0; i < k; ++i) {
+        const Tet& q = tets[around[i]];
+        int x = 0, y = 0;
+        while (q[x] != a) ++x;
+        while (q[y] != b) ++y;
+        edge_of[i] = kEdgeOf[x][y];
+        newest = std::max({newest, vertex_changed_[from[i]], vertex_changed_[to[i]]});
+    }
     for (int i = 0; i < k && opt.reuse_answers; ++i) {
-        const uint32_t when = edge_failed_[around[i]][edge_in(around[i])];
+        const uint32_t when = edge_failed_[around[i]][edge_of[i]];
         if (when != 0 && newest <= when) return false;
     }
     // a failure of the ring alone, remembered on each of its tets
     auto fail = [&] {
-        for (int i = 0; i < k; ++i) edge_failed_[around[i]][edge_in(around[i])] = clock;
+        for (int i = 0; i < k; ++i) edge_failed_[around[i]][edge_of[i]] = clock;
         return false;
     };
     // walk the ring: from a vertex nobody points to (open ring), or from[0]
@@ -173,7 +175,6 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
         for (int j = 0; j < k; ++j) pointed |= to[j] == from[i];
         if (!pointed) start = i, open = true;
     }
-    if (k == 0) return fail();
     int32_t ring[kMax + 1] = {}, rt[kMax] = {};
     MaterialId rm[kMax];  // material of the tet (a, b, ring[i], ring[i+1])
     for (int step = 0, cur = start; step < k; ++step) {
