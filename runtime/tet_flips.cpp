@@ -74,13 +74,22 @@ namespace {
 // Best triangulation of a polygon P[0..s-1] (closed by the edge P[s-1]P[0])
 // by Klincsek's dynamic programme: maximises the minimum over triangles of
 // tri(i, k, j), i < k < j. Returns -inf if every triangulation is refused.
+// Only a value above `floor` is of use to the caller, so a triangle is not
+// scored where the two sub-polygons it joins already give no more than the
+// cell's best so far or the floor, and tri(i, k, j, bound) may stop at its
+// first tet scoring no more than bound (returning that score). Whenever
+// the best value is above the floor, it and its triangulation are the ones
+// the full programme finds (every cell on its path is above the floor, and
+// the first k reaching a cell's maximum is still the one taken); otherwise
+// the value is at most the floor, as it would have been. (Two thirds of the
+// edge removals' scores were of triangles no triangulation could use.)
 struct PolygonTriangulation {
     double value = -INFINITY;
     std::vector<std::array<int, 3>> tris;  // polygon indices, i < k < j
 };
 
 template <class TriScore, class DiagonalOk>
-PolygonTriangulation triangulate_polygon(int s, const TriScore& tri, const DiagonalOk& diagonal_ok) {
+PolygonTriangulation triangulate_polygon(int s, double floor, const TriScore& tri, const DiagonalOk& diagonal_ok) {
     PolygonTriangulation r;
     if (s < 3) {
         r.value = INFINITY;  // nothing to fill
@@ -99,7 +108,10 @@ PolygonTriangulation triangulate_polygon(int s, const TriScore& tri, const Diago
                 continue;
             }
             for (int k = i + 1; k < j; ++k) {
-                double v = std::min({at(i, k), at(k, j), tri(i, k, j)});
+                const double sub = std::min(at(i, k), at(k, j));
+                const double bound = std::max(b, floor);
+                if (!(sub > bound)) continue;
+                const double v = std::min(sub, tri(i, k, j, bound));
                 if (v > b) b = v, arg = k;
             }
             at(i, j) = b;
@@ -266,12 +278,14 @@ bool MeshWork::try_edge_flip(int32_t t, int e, ImproveStats& st) {
             if (x < 0) x = has_edge(P[i], P[j]) ? 0 : 1;
             return x == 1;
         };
-        auto tri = [&](int i, int kk, int j) -> double {
+        auto tri = [&](int i, int kk, int j, double bound) -> double {
             Tet t1{P[i], P[kk], P[j], b}, t2{P[i], P[j], P[kk], a};
             if (!(volume(t1) > vol_eps) || !(volume(t2) > vol_eps)) return -INFINITY;
-            return std::min(score(t1), score(t2));
+            const double q1 = score(t1);
+            if (!(q1 > bound)) return q1;
+            return std::min(q1, score(t2));
         };
-        PolygonTriangulation pt = triangulate_polygon(s, tri, diagonal_ok);
+        PolygonTriangulation pt = triangulate_polygon(s, before + kGain, tri, diagonal_ok);
         if (!(pt.value > before + kGain)) return fail();
         built.value = std::min(built.value, pt.value);
         for (const auto& x : pt.tris) {
