@@ -96,6 +96,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // scores[i]: order[i]'s score at the last point evaluate() accepted
     // (the ascent below starts its next step from there)
     std::vector<double> scores(order.size()), trial(order.size());
+    Vec3 accepted = old;  // the point `scores` (and, on an interface, `delta`) were last accepted at
     auto evaluate = [&](const Vec3& p, double need) {
         pos[v] = p;
         double after = INFINITY;
@@ -131,6 +132,7 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
             if (dv > tol * h) return -1.0;
         }
         scores.swap(trial);
+        accepted = p;
         return after;
     };
     // Volume-preserving placement: each tet's volume is affine in v's
@@ -251,14 +253,18 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
         if (!budget_refused) smooth_failed_[v] = clock, smooth_failed_tol_[v] = tol;
         return false;
     }
-    // re-evaluate at the chosen point for its volume deltas, then commit
-    evaluate(best, -INFINITY);
+    // commit: the scores at the chosen point are the star's new qualities.
+    // The chosen point is the last one accepted (each phase keeps its last
+    // accepted point), but evaluations refused after it clear `delta`: on
+    // an interface, or if it ever is not, evaluate it again (the same
+    // scores). (Scoring the star again here was 8 % of the scores of a
+    // simplification, re-evaluating interior points 9 %.)
+    if (surface || !(accepted == best)) evaluate(best, -INFINITY);
     pos[v] = best;
     mark_vertex_changed(v);
-    for (int32_t t : star(v)) {
-        quality[t] = score(tets[t]);
-        if (log_touched) changed.push_back(t);
-    }
+    for (std::size_t i = 0; i < order.size(); ++i) quality[order[i]] = scores[i];
+    if (log_touched)
+        for (int32_t t : star(v)) changed.push_back(t);
     if (surface) apply_volume(delta);
     ++clock;
     touch_star(v);
