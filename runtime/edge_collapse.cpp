@@ -79,14 +79,8 @@ const std::vector<MeshWork::CollapseCandidate>& MeshWork::collapse_candidates(in
     if (opt.reuse_answers && c.collapse_stamp == vstamp[v] + 1 && c.collapse_floor_at == collapse_floor)
         return c.collapse;
     double before = INFINITY;
-    std::vector<int32_t> nb;
-    for (int32_t s : c.star) {
-        before = std::min(before, quality[s]);
-        for (int32_t x : tets[s])
-            if (x != v) nb.push_back(x);
-    }
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    for (int32_t s : c.star) before = std::min(before, quality[s]);
+    const std::vector<int32_t>& nb = star_neighbours(v);
     const double need = std::min(before, collapse_floor);
     c.collapse.clear();
     for (int32_t x : nb)

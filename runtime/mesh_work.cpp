@@ -531,6 +531,20 @@ bool MeshWork::is_interior(int32_t v) const {
     return inner;
 }
 
+const std::vector<int32_t>& MeshWork::star_neighbours(int32_t v) const {
+    VertexCache& c = cache(v);
+    if (opt.reuse_answers && c.neighbours_stamp == c.topo + 1) return c.neighbours;
+    std::vector<int32_t>& nb = c.neighbours;
+    nb.clear();
+    for (int32_t t : c.star)
+        for (int32_t x : tets[t])
+            if (x != v) nb.push_back(x);
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    c.neighbours_stamp = c.topo + 1;
+    return nb;
+}
+
 void MeshWork::interface_faces_from(const std::vector<StarFace>& faces, std::vector<IFace>& out) const {
     out.clear();
     for (const StarFace& s : faces) {
@@ -574,6 +588,7 @@ void MeshWork::labels_of(int32_t v, std::vector<Label>& out) const {
 }
 
 bool MeshWork::has_edge(int32_t a, int32_t b) const {
+    if (star(b).size() < star(a).size()) std::swap(a, b);  // the smaller star (the answer is the same)
     for (int32_t t : star(a))
         if (tet_has(tets[t], b)) return true;
     return false;

@@ -112,6 +112,10 @@ public:
     void interface_faces_from(const std::vector<StarFace>& star, std::vector<IFace>& out) const;
     // One material all round and no outer boundary through v (cached per star change).
     bool is_interior(int32_t v) const;
+    // The vertices sharing a tet with v, ascending; kept until v's star's
+    // topology changes (the smoothing's Laplacian and the collapse
+    // candidates asked it afresh, a sort each, 7 % of a simplification).
+    const std::vector<int32_t>& star_neighbours(int32_t v) const;
     // Sorted distinct labels of the interfaces through v.
     void labels_of(int32_t v, std::vector<Label>& out) const;
     bool has_edge(int32_t a, int32_t b) const;
@@ -203,6 +207,8 @@ private:
         uint32_t topo = 0;
         uint32_t iface_stamp = 0, interior_stamp = 0;  // topo + 1 when computed
         char interior = 0;
+        std::vector<int32_t> neighbours;          // star_neighbours(v)
+        uint32_t neighbours_stamp = 0;            // topo + 1 when computed
         std::vector<CollapseCandidate> collapse;  // collapse_candidates(v)
         uint32_t collapse_stamp = 0;              // vstamp + 1 when computed
         double collapse_floor_at = 0;

@@ -64,18 +64,15 @@ bool MeshWork::try_smooth(int32_t v, ImproveStats& st) {
     // points): the mean of the neighbours along the interface, or of all
     Vec3 mean{0, 0, 0};
     if (!curve) {
-        std::vector<int32_t> nb;
+        std::vector<int32_t> on_surface;
         if (surface) {
             for (const IFace& f : faces)
                 for (int32_t x : f.v)
-                    if (x != v) nb.push_back(x);
-        } else {
-            for (int32_t t : star(v))
-                for (int32_t x : tets[t])
-                    if (x != v) nb.push_back(x);
+                    if (x != v) on_surface.push_back(x);
+            std::sort(on_surface.begin(), on_surface.end());
+            on_surface.erase(std::unique(on_surface.begin(), on_surface.end()), on_surface.end());
         }
-        std::sort(nb.begin(), nb.end());
-        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+        const std::vector<int32_t>& nb = surface ? on_surface : star_neighbours(v);
         if (nb.empty()) return false;
         for (int32_t x : nb) mean += pos[x];
         mean = mean / static_cast<double>(nb.size());
