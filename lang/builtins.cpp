@@ -229,7 +229,10 @@ std::vector<BuiltinSpec> build_table() {
                      {req("distance_field", Type::DistanceField, "the primary shape"),
                       req("layers", Type::Layers, "the layers, interior and exterior, from the surface out"),
                       bounded(opt("resolution", I, "grid cells along the longest side (overrides --resolution)"), 1, kInf),
-                      bounded(opt("tets", I, "target number of tetrahedra"), 1, kInf),
+                      bounded(opt("tets", I, "target number of tetrahedra, reached by the paper's simplification loop (flips, "
+                                            "collapses, smoothing: 3-20 thousand tets a second; for far fewer tets than the "
+                                            "lattice makes, a lower resolution or mesher = adaptive with accuracy is much faster)"),
+                              1, kInf),
                       choice(opt("mesher", S, "tetrahedral mesher: lattice (paper §4.3, uniform), adaptive (graded lattice, "
                                                  "coarse away from interfaces, paper §4.4) or tetgen (TetGen on the lattice's interfaces)"),
                              {"lattice", "adaptive", "tetgen"}),
