@@ -35,6 +35,11 @@
 // h^3 / 12 and 0.949; cut tets are smaller).
 // BENCH_NO_COMPASS=1, BENCH_NO_SECOND_PASS=1: repair without its compass
 // search or its second pass (ImproveOptions), as before session 11.
+// BENCH_TARGET=N: the "+rep" rows simplified toward N tets instead of
+// repaired, as `strata run --tets N` does (improve_mesh with target_tets,
+// then the smoothing): to set simplifying a lattice against a coarser or
+// adaptive lattice that has about N tets itself (docs/mesh-quality.md,
+// "Getting N tets").
 // BENCH_SAVE=DIR: write each repaired row's model to DIR/LABEL_CELLS.vtu
 // (to look at what repair left).
 // BENCH_WORST=1: each time a row's largest error grows, print the point,
@@ -133,7 +138,18 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     auto t0 = std::chrono::steady_clock::now();
     LatticeStats ls;
     TetModel m = mesh_lattice(ss, mt, lo, &ls);
-    if (repair) {
+    if (const char* tg = std::getenv("BENCH_TARGET"); repair && tg) {
+        // as `strata run --tets N` does: the paper's loop toward N, then the smoothing
+        ImproveOptions io;
+        io.progress = false;
+        io.length_scale = ss.grid.h;
+        io.target_tets = static_cast<std::size_t>(std::atol(tg));
+        const ImproveStats st = improve_mesh(m, io);
+        std::fprintf(stderr, "  %s simplified %zu -> %zu (target %zu%s), %d passes, tol %.2f h, %.2f s\n", label.c_str(),
+                     st.tets_before, st.tets_after, io.target_tets, st.target_met ? "" : ", not met", st.passes,
+                     st.final_interface_tolerance, st.seconds);
+        smooth_interior_vertices(m);
+    } else if (repair) {
         ImproveOptions io = default_repair_options(ss.grid.h);  // as `strata run` repairs
         if (std::getenv("BENCH_NO_COMPASS")) io.repair_compass_search = false;
         if (std::getenv("BENCH_NO_SECOND_PASS")) io.repair_second_pass_tolerance = 0;
