@@ -230,8 +230,10 @@ std::vector<BuiltinSpec> build_table() {
                       req("layers", Type::Layers, "the layers, interior and exterior, from the surface out"),
                       bounded(opt("resolution", I, "grid cells along the longest side (overrides --resolution)"), 1, kInf),
                       bounded(opt("tets", I, "target number of tetrahedra, reached by the paper's simplification loop (flips, "
-                                            "collapses, smoothing: 3-20 thousand tets a second; for far fewer tets than the "
-                                            "lattice makes, a lower resolution or mesher = adaptive with accuracy is much faster)"),
+                                            "collapses, smoothing: 3-20 thousand tets a second); with mesher = adaptive and no "
+                                            "accuracy set, the lattice's accuracy is first chosen so it starts near N (much "
+                                            "faster, interfaces moved less); for far fewer tets than the uniform lattice makes, "
+                                            "a lower resolution is faster still"),
                               1, kInf),
                       choice(opt("mesher", S, "tetrahedral mesher: lattice (paper §4.3, uniform), adaptive (graded lattice, "
                                                  "coarse away from interfaces, paper §4.4) or tetgen (TetGen on the lattice's interfaces)"),

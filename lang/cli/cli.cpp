@@ -108,7 +108,9 @@ const char* kRunHelp =
     "                       or five (five tets a cube, 2.3x fewer tets at the same resolution);\n"
     "                       with mesher = adaptive, bisection (fewest tets) or octree (rounder\n"
     "                       coarse tets); default: octree where accuracy coarsens an interface\n"
-    "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets\n"
+    "  --tets N             simplify to about N tets (implies --improve) unless a volume sets tets;\n"
+    "                       with mesher = adaptive and no accuracy set, the lattice's accuracy\n"
+    "                       is first chosen so it starts near N (faster, interfaces moved less)\n"
     "  --mesher NAME        lattice (default), adaptive or tetgen, unless a volume sets mesher\n"
     "  -q, --quiet          errors only; -v, --verbose: progress and timings\n"
     "  --diagnostics=FORMAT text (default) or json\n";

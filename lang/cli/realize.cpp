@@ -17,6 +17,7 @@
 #include "lang/cli/bind_native.h"
 #include "lang/cli/bind_support.h"
 #include "runtime/errors.h"
+#include "runtime/lattice_for_count.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
 #include "runtime/model_check.h"
@@ -64,6 +65,7 @@ private:
     LayerSpec layer(const DValue& value, bool* interior);
     std::string named_mesher(const Node& node) const;
     std::string mesher_of(const Node& node) const;
+    std::size_t target_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
     // scan: of this model, if it was scanned (shapes measured once)
     void smooth_free_vertices(TetModel& model, const std::string& name, TetShapeScan&& scan = {});
@@ -304,9 +306,14 @@ void Realizer::smooth_free_vertices(TetModel& model, const std::string& name, Te
 // comes out too small). min_accuracy: LatticeStats::min_accuracy (where
 // every interface is coarsened, repair may move them further if bad tets
 // remain: repair_with_tolerance_ladder).
+// The tet count asked for: the volume's tets, else --tets (0: none).
+std::size_t Realizer::target_of(const Node& node) const {
+    if (const DValue* t = node.arg("tets")) return static_cast<std::size_t>(t->as_number());
+    return options_.tets;
+}
+
 void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy) {
-    std::size_t target = options_.tets;
-    if (const DValue* t = node.arg("tets")) target = static_cast<std::size_t>(t->as_number());
+    const std::size_t target = target_of(node);
     const std::string mesher = mesher_of(node);
     if (mesher == "tetgen") {
         TetgenOptions o;
@@ -454,7 +461,20 @@ const TetModel& Realizer::model(const DValue& value, const std::string& name) {
         if (options_.lattice == "bisection") lattice.adaptive_lattice = AdaptiveLattice::Bisection;
         if (options_.lattice == "octree") lattice.adaptive_lattice = AdaptiveLattice::Octree;
         LatticeStats stats;
-        model = guarded(node.range, [&] { return mesh_lattice(sampled, scene.materials, lattice, &stats); });
+        // mesher = adaptive with a tet count and no accuracy: the accuracy
+        // chosen for the count (lattice_for_count.h), the rest simplified
+        const std::size_t target = adaptive ? target_of(node) : 0;
+        CountSearch search;
+        model = guarded(node.range, [&] {
+            return target > 0 ? mesh_lattice_for_count(sampled, scene.materials, lattice, target, &stats, &search)
+                              : mesh_lattice(sampled, scene.materials, lattice, &stats);
+        });
+        if (search.accuracy > 0 && options_.verbosity > 1)
+            report_note("strata: " + name + ": tets = " + std::to_string(target) + ": accuracy " +
+                        lang::number_text(search.accuracy) + " (" + lang::number_text(search.accuracy / sampled.grid.h) +
+                        " h) for the adaptive lattice, " + std::to_string(model.num_tets()) + " tets (" +
+                        std::to_string(search.first_tets) + " with every interface at the lattice spacing; " +
+                        std::to_string(search.lattices) + " lattices tried)");
         warn_hidden_features(stats, scene.materials, sampled.grid.h, adaptive);
         finish_mesh(model, node, name, sampled.grid.h, stats.min_accuracy);
         if (options_.verbosity > 1)

@@ -91,3 +91,47 @@ TEST(AdaptiveCli, TheMemoryBudgetIsCheckedAgainstTheAdaptiveLatticesOwnTets) {
         << small.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "s.vtu"));
 }
+
+// `mesher = adaptive` with `tets = N` and no accuracy: the accuracy is chosen
+// so the adaptive lattice starts near N (runtime/lattice_for_count.h), said
+// at -v, and the paper's loop simplifies the rest: the count within 5 % of
+// N, a conforming model, and, since the interfaces move less than when the
+// whole way is simplified, each shell's volume within 0.5 % of the analytic
+// one (simplifying the lattice with every interface at the lattice spacing
+// to the same count left 0.67-0.79 %). With an accuracy set, the lattice is
+// the user's: no choice made.
+TEST(AdaptiveCli, ATetCountWithoutAccuracyChoosesTheLatticesAccuracy) {
+    auto dir = temp_dir("adaptive-count");
+    auto script = [](const std::string& extra) {
+        return "A = material { }\nB = material { }\nC = material { }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.2 } interior_layer { material = B thickness = 0.3 }\n"
+               "             interior_layer { material = C thickness = fill } }\n"
+               "  resolution = 20 mesher = adaptive tets = 15000 " + extra + "}\n";
+    };
+    write_file(dir / "count.vol", script(""));
+    write_file(dir / "given.vol", script("accuracy = 0.02 "));
+    auto r = run_strata("run count.vol -o count.vtu -v", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::regex_search(
+        r.err, std::regex("strata: S: tets = 15000: accuracy [0-9.e-]+ \\([0-9.e-]+ h\\) for the adaptive lattice, ([0-9]+) "
+                          "tets \\([0-9]+ with every interface at the lattice spacing; [0-9]+ lattices tried\\)\n")))
+        << r.err;
+    auto info = run_strata("info count.vtu --json", dir);
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_NE(info.out.find("\"conforming\": true"), std::string::npos) << info.out;
+    const double tets = json_number(info.out, "\"tets\": ([0-9]+)");
+    EXPECT_NEAR(tets, 15000, 750);
+    const double pi = 3.14159265358979323846;
+    auto ball = [pi](double rad) { return 4.0 / 3.0 * pi * rad * rad * rad; };
+    const double want[3] = {ball(1) - ball(0.8), ball(0.8) - ball(0.5), ball(0.5)};
+    const char* names[3] = {"A", "B", "C"};
+    for (int i = 0; i < 3; ++i) {
+        const double v = json_number(info.out, std::string("\"name\": \"") + names[i] +
+                                                   "\", \"tets\": [0-9]+, \"vertices\": [0-9]+, \"volume\": ([0-9.e-]+)");
+        EXPECT_NEAR(v, want[i], 0.005 * want[i]) << names[i];
+    }
+    auto g = run_strata("run given.vol -o given.vtu -v", dir);
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    EXPECT_EQ(g.err.find("for the adaptive lattice"), std::string::npos) << g.err;
+}
