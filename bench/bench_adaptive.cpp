@@ -39,7 +39,10 @@
 // repaired, as `strata run --tets N` does (improve_mesh with target_tets,
 // then the smoothing): to set simplifying a lattice against a coarser or
 // adaptive lattice that has about N tets itself (docs/mesh-quality.md,
-// "Getting N tets").
+// "Getting N tets"). With BENCH_CHOOSE=1 each such row with accuracy 0 is
+// followed by the same row meshed by mesh_lattice_for_count (the accuracy
+// chosen for N, as `strata run` does with mesher = adaptive, tets = N and no
+// accuracy), and the ratio of their seconds.
 // BENCH_SAVE=DIR: write each repaired row's model to DIR/LABEL_CELLS.vtu
 // (to look at what repair left).
 // BENCH_WORST=1: each time a row's largest error grows, print the point,
@@ -60,6 +63,7 @@
 #include "bench/bench_scene.h"
 #include "runtime/grid_field.h"
 #include "runtime/implicit_fields.h"
+#include "runtime/lattice_for_count.h"
 #include "runtime/lattice_mesher.h"
 #include "runtime/mesh_improve.h"
 #include "runtime/model_io.h"
@@ -118,7 +122,7 @@ Subject armadillo(const std::string& path) {
 }
 
 Row measure(const Subject& subject, const std::string& label, int cells, LatticeOptions lo, bool repair,
-            double accuracy_h = -1) {
+            double accuracy_h = -1, bool choose = false) {
     const MaterialTable& mt = subject.scene.materials;
     SamplingOptions so;
     so.resolution = cells;
@@ -137,7 +141,12 @@ Row measure(const Subject& subject, const std::string& label, int cells, Lattice
     if (accuracy_h >= 0) lo.adaptive_accuracy = accuracy_h * ss.grid.h;
     auto t0 = std::chrono::steady_clock::now();
     LatticeStats ls;
-    TetModel m = mesh_lattice(ss, mt, lo, &ls);
+    CountSearch search;
+    const std::size_t target = std::getenv("BENCH_TARGET") ? static_cast<std::size_t>(std::atol(std::getenv("BENCH_TARGET"))) : 0;
+    TetModel m = choose ? mesh_lattice_for_count(ss, mt, lo, target, &ls, &search) : mesh_lattice(ss, mt, lo, &ls);
+    if (choose)
+        std::fprintf(stderr, "  %s: accuracy %.3g h chosen, %zu tets (%zu with every interface fine), %d lattices\n",
+                     label.c_str(), search.accuracy / ss.grid.h, m.tets.size(), search.first_tets, search.lattices);
     if (const char* tg = std::getenv("BENCH_TARGET"); repair && tg) {
         // as `strata run --tets N` does: the paper's loop toward N, then the smoothing
         ImproveOptions io;
@@ -302,6 +311,15 @@ int main(int argc, char** argv) {
                                   both ? (kind == AdaptiveLattice::Octree ? " oct" : " bis") : "", repair ? " +rep" : "");
                     Row a = measure(subject, label, cells, lo, repair, acc);
                     print(a, compare(a));
+                    // BENCH_CHOOSE=1 with BENCH_TARGET: the row again with the
+                    // accuracy chosen for the target (as `strata run` does for
+                    // mesher = adaptive, tets = N and no accuracy), after the
+                    // row it replaces: the ratio of their seconds is the gain
+                    if (repair && acc == 0 && std::getenv("BENCH_TARGET") && std::getenv("BENCH_CHOOSE")) {
+                        Row c = measure(subject, std::string(label) + " chosen", cells, lo, repair, acc, true);
+                        print(c, compare(c));
+                        std::printf("accuracy chosen for the target: %.2fx faster\n", a.seconds / c.seconds);
+                    }
                 }
     return 0;
 }
