@@ -25,11 +25,14 @@ struct CountSearch {
 // mesh_lattice(scene, materials, options) if options is not adaptive,
 // target is 0, some layer or material (or options.adaptive_accuracy) sets
 // an accuracy, or that lattice has at most kCountSlack * target tets.
-// Otherwise the lattice at LatticeOptions::adaptive_accuracy = a * h for
-// the largest a found (a search over 0.1 h .. 6.4 h, then bisection in
-// log a, at most 12 lattices) whose model has at least `target` tets, or
-// the smallest above the target if none gets within kCountSlack of it.
-// Deterministic (each lattice is). stats: the returned lattice's.
+// Otherwise lattices at LatticeOptions::adaptive_accuracy = a * h are tried
+// (a = 0.1, 0.4, 1.6, 6.4 until one has fewer than `target` tets, then
+// bisection in log a; at most 12 lattices in all, stopping at one within
+// kCountSlack of the target), and of all those meshed the one with the
+// fewest tets, at least `target`, is returned. (The counts fall in steps:
+// on a sphere a whole band of cells coarsens at one accuracy, so the
+// nearest may be well above the target.) Deterministic (each lattice is).
+// stats: the returned lattice's.
 constexpr double kCountSlack = 1.15;
 TetModel mesh_lattice_for_count(const SampledScene& scene, const MaterialTable& materials, const LatticeOptions& options,
                                 std::size_t target, LatticeStats* stats = nullptr, CountSearch* search = nullptr);

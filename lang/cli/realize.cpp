@@ -298,6 +298,12 @@ void Realizer::smooth_free_vertices(TetModel& model, const std::string& name, Te
     }
 }
 
+// The tet count asked for: the volume's tets, else --tets (0: none).
+std::size_t Realizer::target_of(const Node& node) const {
+    if (const DValue* t = node.arg("tets")) return static_cast<std::size_t>(t->as_number());
+    return options_.tets;
+}
+
 // Paper §4.4 after the lattice: TetGen on its interfaces, improvement and
 // simplification toward a tet count, or (--repair) repair of the bad tets;
 // then (unless --no-repair) the smoothing of the vertices on no interface. A
@@ -306,12 +312,6 @@ void Realizer::smooth_free_vertices(TetModel& model, const std::string& name, Te
 // comes out too small). min_accuracy: LatticeStats::min_accuracy (where
 // every interface is coarsened, repair may move them further if bad tets
 // remain: repair_with_tolerance_ladder).
-// The tet count asked for: the volume's tets, else --tets (0: none).
-std::size_t Realizer::target_of(const Node& node) const {
-    if (const DValue* t = node.arg("tets")) return static_cast<std::size_t>(t->as_number());
-    return options_.tets;
-}
-
 void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy) {
     const std::size_t target = target_of(node);
     const std::string mesher = mesher_of(node);
