@@ -67,6 +67,7 @@ private:
     std::string mesher_of(const Node& node) const;
     std::size_t target_of(const Node& node) const;
     void finish_mesh(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
+    void repair_and_smooth(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy);
     // scan: of this model, if it was scanned (shapes measured once)
     void smooth_free_vertices(TetModel& model, const std::string& name, TetShapeScan&& scan = {});
     void warn_thin_layers(const Scene& scene, double h, bool adaptive);
@@ -305,8 +306,9 @@ std::size_t Realizer::target_of(const Node& node) const {
 }
 
 // Paper §4.4 after the lattice: TetGen on its interfaces, improvement and
-// simplification toward a tet count, or (--repair) repair of the bad tets;
-// then (unless --no-repair) the smoothing of the vertices on no interface. A
+// simplification toward a tet count, or neither; then (unless --no-repair,
+// and not after TetGen) repair of the bad tets left and the smoothing of the
+// vertices on no interface (after TetGen, the smoothing alone). A
 // volume's own tets/mesher win over the command line's. h: the lattice
 // spacing (the tolerances are in h; estimating it from cut-heavy models
 // comes out too small). min_accuracy: LatticeStats::min_accuracy (where
@@ -343,54 +345,64 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         if (target > 0 && !stats.target_met)
             strata::warn(name + ": simplification stopped at " + std::to_string(stats.tets_after) + " tets (target " +
                          std::to_string(target) + ") without degrading interfaces further");
-        if (options_.repair) smooth_free_vertices(model, name);
+        // the loop raises the paper's quality, not the angles: what it left
+        // outside 12..162 degrees is repaired as a lattice's would be (the
+        // lumpy candy, adaptive, simplified from its accuracy-chosen lattice
+        // to 60 000 tets: 11 such tets, down to 6.6 degrees)
+        if (options_.repair) repair_and_smooth(model, node, name, h, min_accuracy);
     } else if (options_.repair) {
-        // Repair what warping left (tets under 12 or over 162 degrees, near
-        // junctions and procedural boundaries), by default: only the bad tets
-        // are worked on. The result is checked; a repair that broke
-        // conformity is dropped with a warning instead of being written.
-        ImproveOptions o = default_repair_options(h);
-        o.progress = options_.verbosity > 0;
-        // Nothing bad (the warped lattice often leaves nothing): no copy,
-        // no repair, no check; the model is what repair would leave, and the
-        // smoothing starts from the scan's shapes. (only whether any tet is
-        // bad is read: the scan stops at the first)
-        TetShapeScan scan = scan_tet_shapes(model, o.repair_below_dihedral_deg, o.repair_above_dihedral_deg);
-        const bool bad = scan.bad() > 0;
-        ImproveStats stats;
-        bool conforming = true;
-        TetModel repaired;
-        if (bad) {
-            // into `repaired`: the rungs start from `model`, kept to fall back on
-            stats = guarded(node.range, [&] {
-                return repair_with_tolerance_ladder(model, repaired, o, coarsened_repair_tolerance(min_accuracy, h));
-            });
-            conforming = check_model(repaired).conforming();
-        }
-        if (!conforming) {
-            strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
-        } else {
-            if (bad) model = std::move(repaired);
-            if (options_.verbosity > 1)
-                report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
-                            " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
-                            std::to_string(stats.flips_23 + stats.flips_32 + stats.flips_22 + stats.flips_44 +
-                                           stats.edge_removals) +
-                            " flips, " + std::to_string(stats.collapses) + " collapses, " +
-                            std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
-                            " relabelled" +
-                            (stats.edge_splits > 0 ? ", " + std::to_string(stats.edge_splits) + " edges split" : std::string()) +
-                            (stats.final_interface_tolerance > o.interface_tolerance
-                                 ? ", interfaces allowed to move " + lang::number_text(stats.final_interface_tolerance) +
-                                       " h, all coarsened by accuracy"
-                                 : std::string()) +
-                            (stats.second_pass_tolerance > 0
-                                 ? ", then a second pass at " + lang::number_text(stats.second_pass_tolerance) + " h"
-                                 : std::string()) +
-                            "), " + std::to_string(stats.seconds) + " s");
-            smooth_free_vertices(model, name, bad ? TetShapeScan{} : std::move(scan));
-            if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
-        }
+        repair_and_smooth(model, node, name, h, min_accuracy);
+    }
+}
+
+// Repair what warping (or the simplification) left: tets under 12 or over
+// 162 degrees, near junctions and procedural boundaries; only the bad tets
+// are worked on. Then the smoothing of the vertices on no interface.
+void Realizer::repair_and_smooth(TetModel& model, const Node& node, const std::string& name, double h, double min_accuracy) {
+    const std::string mesher = mesher_of(node);
+    // The result is checked; a repair that broke conformity is dropped with
+    // a warning instead of being written.
+    ImproveOptions o = default_repair_options(h);
+    o.progress = options_.verbosity > 0;
+    // Nothing bad (the warped lattice often leaves nothing): no copy,
+    // no repair, no check; the model is what repair would leave, and the
+    // smoothing starts from the scan's shapes. (only whether any tet is
+    // bad is read: the scan stops at the first)
+    TetShapeScan scan = scan_tet_shapes(model, o.repair_below_dihedral_deg, o.repair_above_dihedral_deg);
+    const bool bad = scan.bad() > 0;
+    ImproveStats stats;
+    bool conforming = true;
+    TetModel repaired;
+    if (bad) {
+        // into `repaired`: the rungs start from `model`, kept to fall back on
+        stats = guarded(node.range, [&] {
+            return repair_with_tolerance_ladder(model, repaired, o, coarsened_repair_tolerance(min_accuracy, h));
+        });
+        conforming = check_model(repaired).conforming();
+    }
+    if (!conforming) {
+        strata::warn(name + ": sliver repair made a non-conforming model; writing the model without repair");
+    } else {
+        if (bad) model = std::move(repaired);
+        if (options_.verbosity > 1)
+            report_note("strata: " + name + ": repair: " + std::to_string(stats.bad_before) +
+                        " tets outside 12..162 degrees -> " + std::to_string(stats.bad_after) + " (" +
+                        std::to_string(stats.flips_23 + stats.flips_32 + stats.flips_22 + stats.flips_44 +
+                                       stats.edge_removals) +
+                        " flips, " + std::to_string(stats.collapses) + " collapses, " +
+                        std::to_string(stats.smooths) + " moves, " + std::to_string(stats.relabels) +
+                        " relabelled" +
+                        (stats.edge_splits > 0 ? ", " + std::to_string(stats.edge_splits) + " edges split" : std::string()) +
+                        (stats.final_interface_tolerance > o.interface_tolerance
+                             ? ", interfaces allowed to move " + lang::number_text(stats.final_interface_tolerance) +
+                                   " h, all coarsened by accuracy"
+                             : std::string()) +
+                        (stats.second_pass_tolerance > 0
+                             ? ", then a second pass at " + lang::number_text(stats.second_pass_tolerance) + " h"
+                             : std::string()) +
+                        "), " + std::to_string(stats.seconds) + " s");
+        smooth_free_vertices(model, name, bad ? TetShapeScan{} : std::move(scan));
+        if (options_.verbosity > 0 && stats.bad_after > 0) report_bad_tets(model, name, h, mesher == "adaptive");
     }
 }
 

@@ -346,6 +346,35 @@ TEST(QualityScripts, RepairEndsBySmoothingTheVerticesOnNoInterface) {
     }
 }
 
+// The simplification loop raises the paper's quality, not the angles: what
+// it leaves outside 12..162 degrees is repaired afterwards, as the lattice's
+// slivers are (three shells at 10 cells simplified toward 2 000 tets left a
+// tet outside them before, at 8.7 degrees at 16 cells toward 8 000), and -v
+// says so; --no-repair leaves the loop's model as it is.
+TEST(QualityScripts, WhatTheSimplificationLeavesOutsideTheAnglesIsRepaired) {
+    auto dir = temp_dir("quality-simplified-repair");
+    write_file(dir / "s.vol",
+               "A = material { }\nB = material { }\nC = material { }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.2 } interior_layer { material = B thickness = 0.3 }\n"
+               "             interior_layer { material = C thickness = fill } }\n"
+               "  resolution = 10 }\n");
+    auto r = run_strata("run s.vol -o s.vtu -v --tets 2000", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex("strata: S: repair: ([0-9]+) tets outside 12..162 degrees -> ([0-9]+) ")))
+        << r.err;
+    EXPECT_GT(std::stoul(m[1]), 0u);
+    EXPECT_EQ(m[2], "0");
+    EXPECT_EQ(strata::test::info_number(dir, "s.vtu", "outside_12_162_deg"), 0);
+    auto info = run_strata("info s.vtu --json", dir);
+    EXPECT_NE(info.out.find("\"conforming\": true"), std::string::npos) << info.out;
+    auto n = run_strata("run s.vol -o n.vtu -v --tets 2000 --no-repair", dir);
+    ASSERT_EQ(n.exit_code, 0) << n.err;
+    EXPECT_EQ(n.err.find("repair:"), std::string::npos) << n.err;
+    EXPECT_GT(strata::test::info_number(dir, "n.vtu", "outside_12_162_deg"), 0);
+}
+
 TEST(QualityScripts, RepairAndNoRepairExcludeEachOther) {
     auto dir = temp_dir("quality-flags");
     write_file(dir / "b.vol", "B = volume { distance_field = sphere { radius = 1 } layers = { interior_layer { material = M thickness = fill } } }\nM = material { }\n");
