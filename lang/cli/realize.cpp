@@ -299,6 +299,10 @@ void Realizer::smooth_free_vertices(TetModel& model, const std::string& name, Te
     }
 }
 
+// From this many lattice tets (halved or more by tets = N) simplification
+// takes long enough to point at the faster ways (finish_mesh).
+constexpr std::size_t kHintTets = 50000;
+
 // The tet count asked for: the volume's tets, else --tets (0: none).
 std::size_t Realizer::target_of(const Node& node) const {
     if (const DValue* t = node.arg("tets")) return static_cast<std::size_t>(t->as_number());
@@ -325,6 +329,16 @@ void Realizer::finish_mesh(TetModel& model, const Node& node, const std::string&
         model = guarded(node.range, [&] { return mesh_tetgen(model, o); });
         if (options_.repair) smooth_free_vertices(model, name);
     } else if (target > 0 || options_.improve) {
+        // A long simplification of the uniform lattice: say what is faster
+        // (docs/mesh-quality.md, "Getting N tets": the adaptive lattice with
+        // its accuracy chosen for N got there 2.4-17x faster, its interfaces
+        // moved less). Not for small models, which the loop does in seconds.
+        if (mesher == "lattice" && target > 0 && options_.verbosity > 0 && model.tets.size() >= kHintTets &&
+            model.tets.size() >= 2 * target)
+            report_note("strata: " + name + ": simplifying " + std::to_string(model.tets.size()) + " tets to " +
+                        std::to_string(target) +
+                        " (the paper's loop, 3-20 thousand tets a second); mesher = adaptive starts its lattice near "
+                        "the target instead, much faster, and a lower resolution makes fewer tets to begin with");
         ImproveOptions o;
         o.target_tets = target;
         o.progress = options_.verbosity > 0;

@@ -135,3 +135,31 @@ TEST(AdaptiveCli, ATetCountWithoutAccuracyChoosesTheLatticesAccuracy) {
     ASSERT_EQ(g.exit_code, 0) << g.err;
     EXPECT_EQ(g.err.find("for the adaptive lattice"), std::string::npos) << g.err;
 }
+
+// A long simplification of the uniform lattice (50 000 tets or more, halved
+// or more) says what is faster, at the default verbosity; a small one, or the
+// adaptive lattice (which starts near the target), does not.
+TEST(AdaptiveCli, ALongSimplificationOfTheUniformLatticePointsAtTheFasterWays) {
+    auto dir = temp_dir("adaptive-hint");
+    auto script = [](const std::string& extra) {
+        return "A = material { }\nB = material { }\n"
+               "S = volume { distance_field = sphere { radius = 1 }\n"
+               "  layers = { interior_layer { material = A thickness = 0.3 } interior_layer { material = B thickness = fill } }\n"
+               "  " + extra + " }\n";
+    };
+    write_file(dir / "long.vol", script("resolution = 20 tets = 25000"));
+    write_file(dir / "small.vol", script("resolution = 8 tets = 2500"));
+    write_file(dir / "adaptive.vol", script("resolution = 20 tets = 25000 mesher = adaptive"));
+    const std::string hint = " (the paper's loop, 3-20 thousand tets a second); mesher = adaptive starts its lattice near "
+                             "the target instead, much faster, and a lower resolution makes fewer tets to begin with\n";
+    auto r = run_strata("run long.vol -o long.vtu", dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("strata: S: simplifying [0-9]+ tets to 25000")) &&
+                r.err.find(hint) != std::string::npos)
+        << r.err;
+    for (const char* quiet : {"small", "adaptive"}) {
+        auto q = run_strata(std::string("run ") + quiet + ".vol -o q.vtu", dir);
+        ASSERT_EQ(q.exit_code, 0) << q.err;
+        EXPECT_EQ(q.err.find("simplifying"), std::string::npos) << quiet << "\n" << q.err;
+    }
+}
