@@ -30,11 +30,10 @@ TetModel mesh_lattice_for_count(const SampledScene& scene, const MaterialTable& 
     CountSearch local;
     CountSearch& cs = search ? *search : local;
     cs = CountSearch{};
-    LatticeStats first_stats;
-    TetModel best = mesh_lattice(scene, materials, options, &first_stats);
+    LatticeStats best_stats;
+    TetModel best = mesh_lattice(scene, materials, options, &best_stats);
     cs.lattices = 1;
     cs.first_tets = best.tets.size();
-    LatticeStats best_stats = first_stats;
     auto done = [&]() {
         if (stats) *stats = best_stats;
         return std::move(best);
